@@ -1,0 +1,33 @@
+//! The wireart benchmark: `cargo run --release --example bench [-- MODEL_DIR] [--only STAGE]`.
+//!
+//! Times every stage and prints one table per section; writes all rows as JSON to
+//! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
+
+mod table;
+
+use std::path::PathBuf;
+use table::{Bench, Row};
+
+fn main() {
+    let mut model_dir = PathBuf::from("examples/models");
+    let mut only: Option<String> = None;
+    let mut json = PathBuf::from("target/bench.json");
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--only" => only = args.next(),
+            "--json" => json = PathBuf::from(args.next().expect("--json needs a file")),
+            "-h" | "--help" => {
+                println!("usage: bench [MODEL_DIR] [--only SECTION] [--json FILE]");
+                return;
+            }
+            _ => model_dir = PathBuf::from(a),
+        }
+    }
+    let mut bench = Bench::new(model_dir, only);
+    // Sections are added here as stages land; each pushes rows through `bench.run`.
+    let _ = &mut bench;
+    bench.print();
+    bench.write_json(&json);
+    let _ = Row::default;
+}

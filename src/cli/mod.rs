@@ -1,0 +1,105 @@
+//! Command-line interface: one file per subcommand. Each parses its arguments into a stage's
+//! options, loads inputs, calls library stages and writes outputs. `anyhow` lives only here.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod emit;
+mod eval;
+pub mod exit;
+mod generate;
+mod info;
+mod make;
+mod paths;
+mod plan;
+mod preview;
+mod profiles;
+pub mod progress;
+mod sheet;
+mod simulate;
+mod stream;
+mod tubes;
+
+/// Turn 3D models into wire sculptures and CNC wire-bending programs.
+#[derive(Parser)]
+#[command(name = "wireart", version, about, long_about = None)]
+struct Cli {
+    /// No progress bars and no summary output.
+    #[arg(short, long, global = true)]
+    quiet: bool,
+    /// Overwrite existing output files.
+    #[arg(long, global = true)]
+    force: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Settings shared by every subcommand.
+#[derive(Debug, Clone, Copy)]
+pub struct Ctx {
+    /// `-q`: no progress bars, no summaries.
+    pub quiet: bool,
+    /// `--force`: overwrite existing outputs.
+    pub force: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print a mesh's size, topology and bounding box.
+    Info(info::Args),
+    /// Generate a wire network from a mesh (method `edges` or `patches`).
+    Generate(generate::Args),
+    /// Split a wire network into the fewest continuous wires.
+    Paths(paths::Args),
+    /// Turn paths into a bend plan for a machine profile.
+    Plan(plan::Args),
+    /// Write machine programs from a bend plan.
+    Emit(emit::Args),
+    /// Run a machine program on the simulated bender.
+    Simulate(simulate::Args),
+    /// Stream programs to a bender over a serial port.
+    Stream(stream::Args),
+    /// List the bundled machine profiles, or show one.
+    Profiles(profiles::Args),
+    /// Print SVG assembly sheets for a bend plan.
+    Sheet(sheet::Args),
+    /// Draw a preview of a network, paths or plan (SVG or PNG).
+    Preview(preview::Args),
+    /// Write a tube mesh (OBJ) of a network, paths or plan.
+    Tubes(tubes::Args),
+    /// Measure how well a wire network reproduces a model.
+    Eval(eval::Args),
+    /// From a model to a fabrication kit in one command.
+    Make(make::Args),
+}
+
+/// Parse arguments, run the subcommand, print any error as one line and map it to an exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let ctx = Ctx {
+        quiet: cli.quiet,
+        force: cli.force,
+    };
+    let result = match cli.command {
+        Command::Info(a) => info::run(a, ctx),
+        Command::Generate(a) => generate::run(a, ctx),
+        Command::Paths(a) => paths::run(a, ctx),
+        Command::Plan(a) => plan::run(a, ctx),
+        Command::Emit(a) => emit::run(a, ctx),
+        Command::Simulate(a) => simulate::run(a, ctx),
+        Command::Stream(a) => stream::run(a, ctx),
+        Command::Profiles(a) => profiles::run(a, ctx),
+        Command::Sheet(a) => sheet::run(a, ctx),
+        Command::Preview(a) => preview::run(a, ctx),
+        Command::Tubes(a) => tubes::run(a, ctx),
+        Command::Eval(a) => eval::run(a, ctx),
+        Command::Make(a) => make::run(a, ctx),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("wireart: error: {}", exit::message(&e));
+            ExitCode::from(exit::code_of(&e))
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Metrics: multi-view silhouette IoU, Hu-moment distance, counts and lengths.

@@ -1,0 +1,133 @@
+//! Shared geometry: point and vector aliases, tolerances and small helpers.
+//!
+//! All library geometry is `f64` nalgebra. Model coordinates are whatever the input file uses;
+//! machine-side values are millimetres and degrees and say so in their names (`feed_mm`).
+
+/// A point in 3D (model units unless a name says otherwise).
+pub type Point3 = nalgebra::Point3<f64>;
+/// A vector in 3D.
+pub type Vec3 = nalgebra::Vector3<f64>;
+
+/// Relative tolerance used to decide that two points coincide: a fraction of the bounding-box
+/// diagonal of the data they belong to.
+pub const REL_TOL: f64 = 1e-6;
+
+/// Absolute tolerance on angles, in radians, below which a corner counts as straight.
+pub const ANGLE_EPS: f64 = 1e-9;
+
+/// Axis-aligned bounding box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb {
+    /// Smallest coordinates.
+    pub min: Point3,
+    /// Largest coordinates.
+    pub max: Point3,
+}
+
+impl Aabb {
+    /// The box of a set of points; `None` when there are none.
+    pub fn from_points<'a, I: IntoIterator<Item = &'a Point3>>(points: I) -> Option<Aabb> {
+        let mut it = points.into_iter();
+        let first = *it.next()?;
+        let mut b = Aabb {
+            min: first,
+            max: first,
+        };
+        for p in it {
+            b.include(p);
+        }
+        Some(b)
+    }
+
+    /// Grow the box to contain `p`.
+    pub fn include(&mut self, p: &Point3) {
+        for k in 0..3 {
+            self.min[k] = self.min[k].min(p[k]);
+            self.max[k] = self.max[k].max(p[k]);
+        }
+    }
+
+    /// Side lengths.
+    pub fn size(&self) -> Vec3 {
+        self.max - self.min
+    }
+
+    /// Length of the diagonal.
+    pub fn diagonal(&self) -> f64 {
+        self.size().norm()
+    }
+
+    /// Largest side length.
+    pub fn max_side(&self) -> f64 {
+        self.size().max()
+    }
+
+    /// Centre of the box.
+    pub fn center(&self) -> Point3 {
+        nalgebra::center(&self.min, &self.max)
+    }
+}
+
+/// Length of a polyline.
+pub fn polyline_length(points: &[Point3]) -> f64 {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+/// Angle in radians between two vectors, in [0, π]; 0 when either is (near) zero.
+pub fn angle_between(a: &Vec3, b: &Vec3) -> f64 {
+    let na = a.norm();
+    let nb = b.norm();
+    if na == 0.0 || nb == 0.0 {
+        return 0.0;
+    }
+    // atan2 of |a×b| and a·b is accurate near 0 and π, unlike acos.
+    a.cross(b).norm().atan2(a.dot(b))
+}
+
+/// Distance from point `p` to segment `ab`.
+pub fn point_segment_distance(p: &Point3, a: &Point3, b: &Point3) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    if len2 == 0.0 {
+        return (p - a).norm();
+    }
+    let t = ((p - a).dot(&ab) / len2).clamp(0.0, 1.0);
+    (p - (a + ab * t)).norm()
+}
+
+/// True when every coordinate is finite.
+pub fn is_finite(p: &Point3) -> bool {
+    p.x.is_finite() && p.y.is_finite() && p.z.is_finite()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn aabb_of_points() {
+        let pts = [Point3::new(1.0, -2.0, 3.0), Point3::new(-1.0, 4.0, 0.0)];
+        let b = Aabb::from_points(&pts).unwrap();
+        assert_eq!(b.min, Point3::new(-1.0, -2.0, 0.0));
+        assert_eq!(b.max, Point3::new(1.0, 4.0, 3.0));
+        assert_eq!(b.max_side(), 6.0);
+        assert!(Aabb::from_points(&[]).is_none());
+    }
+
+    #[test]
+    fn angles_and_distances() {
+        let x = Vec3::x();
+        let y = Vec3::y();
+        assert!((angle_between(&x, &y) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!((angle_between(&x, &-x) - std::f64::consts::PI).abs() < 1e-12);
+        assert_eq!(angle_between(&x, &Vec3::zeros()), 0.0);
+        let d = point_segment_distance(
+            &Point3::new(0.5, 1.0, 0.0),
+            &Point3::origin(),
+            &Point3::new(1.0, 0.0, 0.0),
+        );
+        assert!((d - 1.0).abs() < 1e-12);
+        let l = polyline_length(&[Point3::origin(), Point3::new(3.0, 4.0, 0.0)]);
+        assert_eq!(l, 5.0);
+    }
+}

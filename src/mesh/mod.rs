@@ -1,0 +1,44 @@
+//! Triangle meshes: loading (OBJ through tobj, STL), validation, topology, remeshing and
+//! surface sampling.
+
+use crate::geom::{Aabb, Point3, Vec3};
+
+/// An indexed triangle mesh in the input model's coordinates.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub vertices: Vec<Point3>,
+    /// Triangles as vertex indices, counter-clockwise seen from outside when oriented.
+    pub triangles: Vec<[usize; 3]>,
+}
+
+impl Mesh {
+    /// Bounding box of the vertices; `None` for an empty mesh.
+    pub fn bbox(&self) -> Option<Aabb> {
+        Aabb::from_points(&self.vertices)
+    }
+
+    /// Corner positions of triangle `t`.
+    pub fn corners(&self, t: usize) -> [Point3; 3] {
+        let [a, b, c] = self.triangles[t];
+        [self.vertices[a], self.vertices[b], self.vertices[c]]
+    }
+
+    /// Un-normalised normal of triangle `t` (twice its area in length).
+    pub fn face_normal_area2(&self, t: usize) -> Vec3 {
+        let [a, b, c] = self.corners(t);
+        (b - a).cross(&(c - a))
+    }
+
+    /// Area of triangle `t`.
+    pub fn triangle_area(&self, t: usize) -> f64 {
+        0.5 * self.face_normal_area2(t).norm()
+    }
+
+    /// Total surface area.
+    pub fn area(&self) -> f64 {
+        (0..self.triangles.len())
+            .map(|t| self.triangle_area(t))
+            .sum()
+    }
+}

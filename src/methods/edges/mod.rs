@@ -1,0 +1,1 @@
+//! Method `edges`: wire art from mesh edges (Yeh, Le, Hou, Lee 2022).

@@ -1,0 +1,1 @@
+//! Method `patches`: view-independent wire art by Coons-patch manifold fitting (2025).

@@ -1,0 +1,183 @@
+//! Writing output files safely: never a half-written file, never an overwrite without asking.
+//!
+//! Every command writes through [`write_atomic`] (or [`OutputDir`] for a directory of files):
+//! the bytes go to a temporary file in the destination's directory, which is renamed over the
+//! destination only when complete. An existing destination is an error unless `force` is set.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Errors from writing outputs.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The destination exists and `--force` was not given.
+    #[error("{path}: already exists; pass --force to overwrite it")]
+    Exists {
+        /// The destination.
+        path: PathBuf,
+    },
+    /// The file system refused.
+    #[error("{path}: cannot write: {source}")]
+    Io {
+        /// The destination.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Write `bytes` to `path` atomically (temporary file, then rename).
+///
+/// Fails with [`OutputError::Exists`] when `path` exists and `force` is false.
+pub fn write_atomic(path: &Path, bytes: &[u8], force: bool) -> Result<(), OutputError> {
+    if !force && path.exists() {
+        return Err(OutputError::Exists {
+            path: path.to_path_buf(),
+        });
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".wireart-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(io_err(path))?;
+    tmp.write_all(bytes).map_err(io_err(path))?;
+    tmp.as_file().sync_all().map_err(io_err(path))?;
+    tmp.persist(path).map_err(|e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: e.error,
+    })?;
+    Ok(())
+}
+
+/// A directory of outputs built in a temporary sibling directory and moved into place whole.
+///
+/// Create it with [`OutputDir::create`], write files under [`OutputDir::path`], then call
+/// [`OutputDir::commit`]. Dropped without `commit`, the temporary directory is removed, so a
+/// failed run leaves nothing behind.
+pub struct OutputDir {
+    final_path: PathBuf,
+    tmp: Option<tempfile::TempDir>,
+    force: bool,
+}
+
+impl OutputDir {
+    /// Start a new output directory that will end up at `path`.
+    pub fn create(path: &Path, force: bool) -> Result<OutputDir, OutputError> {
+        if !force && path.exists() {
+            return Err(OutputError::Exists {
+                path: path.to_path_buf(),
+            });
+        }
+        let parent = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let tmp = tempfile::Builder::new()
+            .prefix(".wireart-")
+            .tempdir_in(parent)
+            .map_err(io_err(path))?;
+        Ok(OutputDir {
+            final_path: path.to_path_buf(),
+            tmp: Some(tmp),
+            force,
+        })
+    }
+
+    /// Where to write files now (the temporary directory).
+    pub fn path(&self) -> &Path {
+        self.tmp.as_ref().expect("not committed").path()
+    }
+
+    /// Where the directory ends up.
+    pub fn final_path(&self) -> &Path {
+        &self.final_path
+    }
+
+    /// Move the finished directory into place, replacing an old one when `force` was given.
+    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+        let tmp = self.tmp.take().expect("not committed").keep();
+        let dest = self.final_path.clone();
+        if dest.exists() {
+            if !self.force {
+                let _ = fs::remove_dir_all(&tmp);
+                return Err(OutputError::Exists { path: dest });
+            }
+            let res = if dest.is_dir() {
+                fs::remove_dir_all(&dest)
+            } else {
+                fs::remove_file(&dest)
+            };
+            if let Err(e) = res {
+                let _ = fs::remove_dir_all(&tmp);
+                return Err(OutputError::Io {
+                    path: dest,
+                    source: e,
+                });
+            }
+        }
+        if let Err(e) = fs::rename(&tmp, &dest) {
+            let _ = fs::remove_dir_all(&tmp);
+            return Err(OutputError::Io {
+                path: dest,
+                source: e,
+            });
+        }
+        Ok(dest)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_refuses_overwrite() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.txt");
+        write_atomic(&p, b"one", false).unwrap();
+        assert!(matches!(
+            write_atomic(&p, b"two", false),
+            Err(OutputError::Exists { .. })
+        ));
+        assert_eq!(fs::read(&p).unwrap(), b"one");
+        write_atomic(&p, b"two", true).unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"two");
+        // No temporary files are left behind.
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn output_dir_is_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("out");
+        {
+            let od = OutputDir::create(&dest, false).unwrap();
+            fs::write(od.path().join("x"), "1").unwrap();
+            // dropped without commit
+        }
+        assert!(!dest.exists());
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
+        let od = OutputDir::create(&dest, false).unwrap();
+        fs::write(od.path().join("x"), "1").unwrap();
+        od.commit().unwrap();
+        assert_eq!(fs::read_to_string(dest.join("x")).unwrap(), "1");
+        assert!(OutputDir::create(&dest, false).is_err());
+        let od = OutputDir::create(&dest, true).unwrap();
+        fs::write(od.path().join("y"), "2").unwrap();
+        od.commit().unwrap();
+        assert!(!dest.join("x").exists());
+        assert!(dest.join("y").exists());
+    }
+}

@@ -1,0 +1,1 @@
+//! SVG assembly sheets, previews and tube meshes. Reads plans and networks; nothing imports it.
