@@ -20,6 +20,7 @@ pub struct Row {
 /// Collects rows; `only` restricts which sections run.
 pub struct Bench {
     /// Directory of models to run on.
+    #[allow(dead_code)]
     pub model_dir: PathBuf,
     only: Option<String>,
     rows: Vec<Row>,
