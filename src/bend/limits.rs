@@ -104,10 +104,7 @@ fn interpolate(points: &[(f64, f64)], x: f64, inverse: bool) -> (f64, bool) {
     let last = pts.len() - 1;
     let extrapolated = x < pts[0].0 || x > pts[last].0;
     // Segment containing x, or the end segment to extend.
-    let k = pts
-        .windows(2)
-        .position(|w| x <= w[1].0)
-        .unwrap_or(last - 1);
+    let k = pts.windows(2).position(|w| x <= w[1].0).unwrap_or(last - 1);
     let (x0, y0) = pts[k];
     let (x1, y1) = pts[k + 1];
     let y = if x1 == x0 {

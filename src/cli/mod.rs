@@ -8,6 +8,8 @@ mod emit;
 mod eval;
 pub mod exit;
 mod generate;
+mod generate_edges;
+mod generate_patches;
 mod info;
 mod make;
 mod paths;
