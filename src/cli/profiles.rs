@@ -1,16 +1,43 @@
-//! `wireart profiles` (not implemented yet).
+//! `wireart profiles`: list the bundled machine profiles, or print one as TOML.
 
+use super::exit::{Exit, WithExit};
 use super::Ctx;
+use wireart::machine::profile::{Profile, BUNDLED};
 
 /// Arguments of `wireart profiles`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Inputs.
-    inputs: Vec<std::path::PathBuf>,
+    #[command(subcommand)]
+    action: Option<Action>,
+}
+
+#[derive(clap::Subcommand)]
+enum Action {
+    /// Print a profile as TOML (a bundled name or a .toml path), to copy and edit.
+    Show {
+        /// Bundled profile name or path to a .toml file.
+        name: String,
+    },
 }
 
 /// Run `wireart profiles`.
 pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let _ = args.inputs;
-    anyhow::bail!("`wireart profiles` is not implemented yet")
+    match args.action {
+        None => {
+            for (name, text) in BUNDLED {
+                let p = Profile::from_toml(text, name).exit_code(Exit::Input)?;
+                println!("{name:<10} {}", p.machine.description);
+            }
+            Ok(())
+        }
+        Some(Action::Show { name }) => {
+            if let Some(text) = Profile::bundled_text(&name) {
+                print!("{text}");
+            } else {
+                let p = Profile::load(&name).exit_code(Exit::Input)?;
+                print!("{}", p.to_toml());
+            }
+            Ok(())
+        }
+    }
 }
