@@ -1,8 +1,15 @@
 //! From a path to a bend plan: scaling, discretisation into straights and bends, the
 //! feed/rotate/bend steps, springback compensation and machine-limit checks.
+//!
+//! The bending frame is documented once, in [`frame`]. The stage is [`plan()`].
 
+pub(crate) mod discretize;
+pub mod frame;
 pub mod limits;
 pub mod plan;
+pub mod planner;
+pub(crate) mod steps;
 
 pub use limits::{MachineLimits, Springback};
 pub use plan::{BendPlan, Joint, Step, WirePlan};
+pub use planner::{plan, PlanError, PlanOptions, Violation};

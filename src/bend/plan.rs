@@ -1,7 +1,10 @@
 //! The bend plan: the stable JSON form of what each wire's bending sequence is
 //! (see DESIGN.md "Bend plan JSON").
 
+use crate::bend::planner::PlanError;
+use crate::output::write_atomic;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// One step: feed, then rotate, then bend (in that order). The last step's bend is 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -65,4 +68,325 @@ pub struct BendPlan {
     pub profile: String,
     /// One plan per wire.
     pub wires: Vec<WirePlan>,
+}
+
+/// `x` rounded to `decimals` places, without a negative zero: the precision plans are stored at.
+pub fn round_to(x: f64, decimals: i32) -> f64 {
+    let f = 10f64.powi(decimals);
+    let r = (x * f).round() / f;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+/// A number with fixed decimals for the JSON writer (no "-0.0000").
+fn fixed(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    if s.trim_start_matches('-')
+        .bytes()
+        .all(|b| b == b'0' || b == b'.')
+    {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
+
+fn point(p: &[f64; 3]) -> String {
+    format!(
+        "[{}, {}, {}]",
+        fixed(p[0], 4),
+        fixed(p[1], 4),
+        fixed(p[2], 4)
+    )
+}
+
+fn string(s: &str) -> String {
+    serde_json::to_string(s).unwrap_or_else(|_| "\"\"".into())
+}
+
+impl BendPlan {
+    /// The plan as JSON (DESIGN.md "Bend plan JSON") with fixed precision — 4 decimals for mm,
+    /// 3 for degrees — one point or step per line, so files are stable in diffs.
+    pub fn to_json_string(&self) -> String {
+        use std::fmt::Write as _;
+        let mut o = String::new();
+        let _ = writeln!(o, "{{\n  \"version\": {},", self.version);
+        let _ = writeln!(o, "  \"profile\": {},", string(&self.profile));
+        o.push_str("  \"wires\": [");
+        for (wi, w) in self.wires.iter().enumerate() {
+            o.push_str(if wi == 0 { "\n" } else { ",\n" });
+            o.push_str("    {\n");
+            let _ = writeln!(o, "      \"mm_per_unit\": {},", json_f64(w.mm_per_unit));
+            let _ = writeln!(
+                o,
+                "      \"bend_radius_mm\": {},",
+                fixed(w.bend_radius_mm, 4)
+            );
+            o.push_str("      \"target_mm\": [");
+            for (i, p) in w.target_mm.iter().enumerate() {
+                o.push_str(if i == 0 { "\n        " } else { ",\n        " });
+                o.push_str(&point(p));
+            }
+            o.push_str(if w.target_mm.is_empty() {
+                "],\n"
+            } else {
+                "\n      ],\n"
+            });
+            let _ = writeln!(
+                o,
+                "      \"developed_length_mm\": {},",
+                fixed(w.developed_length_mm, 4)
+            );
+            let _ = writeln!(o, "      \"cut_length_mm\": {},", fixed(w.cut_length_mm, 4));
+            let _ = writeln!(o, "      \"deviation_mm\": {},", fixed(w.deviation_mm, 4));
+            o.push_str("      \"warnings\": [");
+            for (i, s) in w.warnings.iter().enumerate() {
+                o.push_str(if i == 0 { "\n        " } else { ",\n        " });
+                o.push_str(&string(s));
+            }
+            o.push_str(if w.warnings.is_empty() {
+                "],\n"
+            } else {
+                "\n      ],\n"
+            });
+            o.push_str("      \"steps\": [");
+            for (i, s) in w.steps.iter().enumerate() {
+                o.push_str(if i == 0 { "\n        " } else { ",\n        " });
+                let _ = write!(
+                    o,
+                    "{{\"feed_mm\": {}, \"rotate_deg\": {}, \"bend_deg\": {}, \"commanded_bend_deg\": {}}}",
+                    fixed(s.feed_mm, 4),
+                    fixed(s.rotate_deg, 3),
+                    fixed(s.bend_deg, 3),
+                    fixed(s.commanded_bend_deg, 3)
+                );
+            }
+            o.push_str(if w.steps.is_empty() {
+                "],\n"
+            } else {
+                "\n      ],\n"
+            });
+            o.push_str("      \"joints\": [");
+            for (i, j) in w.joints.iter().enumerate() {
+                o.push_str(if i == 0 { "\n        " } else { ",\n        " });
+                let _ = write!(
+                    o,
+                    "{{\"node\": {}, \"s_mm\": {}, \"point_mm\": {}}}",
+                    j.node,
+                    fixed(j.s_mm, 4),
+                    point(&j.point_mm)
+                );
+            }
+            o.push_str(if w.joints.is_empty() {
+                "]\n"
+            } else {
+                "\n      ]\n"
+            });
+            o.push_str("    }");
+        }
+        o.push_str(if self.wires.is_empty() {
+            "]\n}\n"
+        } else {
+            "\n  ]\n}\n"
+        });
+        o
+    }
+
+    /// Parse a plan from JSON text; `source` names it in errors.
+    pub fn from_json_str(text: &str, source: &Path) -> Result<BendPlan, PlanError> {
+        let plan: BendPlan = serde_json::from_str(text).map_err(|e| PlanError::Json {
+            path: source.to_path_buf(),
+            line: e.line(),
+            column: e.column(),
+            msg: e.to_string(),
+        })?;
+        plan.validate().map_err(|msg| PlanError::Invalid {
+            path: source.to_path_buf(),
+            msg,
+        })?;
+        Ok(plan)
+    }
+
+    /// Read and validate a plan file.
+    pub fn read(path: &Path) -> Result<BendPlan, PlanError> {
+        let text = std::fs::read_to_string(path).map_err(|source| PlanError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        BendPlan::from_json_str(&text, path)
+    }
+
+    /// Write the plan atomically; an existing file is replaced only with `force`.
+    pub fn write(&self, path: &Path, force: bool) -> Result<(), PlanError> {
+        write_atomic(path, self.to_json_string().as_bytes(), force)?;
+        Ok(())
+    }
+
+    /// Check the content: version 1, finite numbers, at least one step per wire, the last bend 0,
+    /// rolls in (−180, 180]. The error names the wire and step.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.version != 1 {
+            return Err(format!(
+                "plan version {} is not supported; this wireart reads version 1",
+                self.version
+            ));
+        }
+        for (wi, w) in self.wires.iter().enumerate() {
+            let wn = wi + 1;
+            let nums = [
+                ("mm_per_unit", w.mm_per_unit),
+                ("bend_radius_mm", w.bend_radius_mm),
+                ("developed_length_mm", w.developed_length_mm),
+                ("cut_length_mm", w.cut_length_mm),
+                ("deviation_mm", w.deviation_mm),
+            ];
+            for (name, v) in nums {
+                if !v.is_finite() || v < 0.0 {
+                    return Err(format!("wire {wn}: {name} = {v} must be a number ≥ 0"));
+                }
+            }
+            if w.steps.is_empty() {
+                return Err(format!("wire {wn}: has no steps"));
+            }
+            for (si, s) in w.steps.iter().enumerate() {
+                let sn = si + 1;
+                let vals = [s.feed_mm, s.rotate_deg, s.bend_deg, s.commanded_bend_deg];
+                if vals.iter().any(|v| !v.is_finite()) {
+                    return Err(format!("wire {wn}, step {sn}: numbers must be finite"));
+                }
+                if s.feed_mm < -1e-3 {
+                    return Err(format!(
+                        "wire {wn}, step {sn}: feed_mm = {} must not be negative",
+                        s.feed_mm
+                    ));
+                }
+                if !(s.rotate_deg > -180.0 && s.rotate_deg <= 180.0) {
+                    return Err(format!(
+                        "wire {wn}, step {sn}: rotate_deg = {} must be in (-180, 180]",
+                        s.rotate_deg
+                    ));
+                }
+            }
+            let last = w.steps.last().map_or(0.0, |s| s.bend_deg);
+            if last != 0.0 {
+                return Err(format!(
+                    "wire {wn}, step {}: the last step's bend_deg must be 0, not {last}",
+                    w.steps.len()
+                ));
+            }
+            if let Some(k) = w
+                .target_mm
+                .iter()
+                .position(|p| p.iter().any(|v| !v.is_finite()))
+            {
+                return Err(format!(
+                    "wire {wn}: target_mm point {} is not finite",
+                    k + 1
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Shortest round-trip representation of a finite f64 as a JSON number.
+fn json_f64(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:?}")
+    } else {
+        "0".into()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> BendPlan {
+        BendPlan {
+            version: 1,
+            profile: "grbl \"test\"".into(),
+            wires: vec![WirePlan {
+                mm_per_unit: 1.25,
+                bend_radius_mm: 2.8,
+                target_mm: vec![[0.0, 0.0, 0.0], [30.0, -0.00001, 1.5]],
+                developed_length_mm: 116.3947,
+                cut_length_mm: 156.3947,
+                deviation_mm: 1.1598,
+                warnings: vec!["a \"quoted\" warning".into()],
+                steps: vec![
+                    Step {
+                        feed_mm: 27.2,
+                        rotate_deg: 0.0,
+                        bend_deg: 90.0,
+                        commanded_bend_deg: 97.4,
+                    },
+                    Step {
+                        feed_mm: 27.2,
+                        rotate_deg: -0.0,
+                        bend_deg: 0.0,
+                        commanded_bend_deg: 0.0,
+                    },
+                ],
+                joints: vec![Joint {
+                    node: 4,
+                    s_mm: 12.5,
+                    point_mm: [1.0, 2.0, 3.0],
+                }],
+            }],
+        }
+    }
+
+    #[test]
+    fn json_has_fixed_precision_and_round_trips() {
+        let p = sample();
+        let text = p.to_json_string();
+        assert!(text.contains(
+            "{\"feed_mm\": 27.2000, \"rotate_deg\": 0.000, \"bend_deg\": 90.000, \"commanded_bend_deg\": 97.400}"
+        ));
+        assert!(
+            text.contains("[30.0000, 0.0000, 1.5000]"),
+            "no negative zero:\n{text}"
+        );
+        assert!(text.contains("\"mm_per_unit\": 1.25,"));
+        let back = BendPlan::from_json_str(&text, Path::new("p.json")).unwrap();
+        assert_eq!(back.wires[0].steps, p.wires[0].steps);
+        assert_eq!(back.profile, p.profile);
+        assert_eq!(back.wires[0].joints, p.wires[0].joints);
+        // Writing what was read gives the same bytes.
+        assert_eq!(back.to_json_string(), text);
+    }
+
+    #[test]
+    fn reading_bad_plans_names_the_problem() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("plan.json");
+        let e = BendPlan::read(&f).unwrap_err().to_string();
+        assert!(e.contains("plan.json: cannot read"), "{e}");
+        std::fs::write(&f, "{\"version\": 1,\n \"profile\": 3}").unwrap();
+        let e = BendPlan::read(&f).unwrap_err().to_string();
+        assert!(e.contains("plan.json:2:"), "{e}");
+        let mut p = sample();
+        p.wires[0].steps[1].bend_deg = 5.0;
+        std::fs::write(&f, p.to_json_string()).unwrap();
+        let e = BendPlan::read(&f).unwrap_err().to_string();
+        assert!(
+            e.contains("wire 1, step 2: the last step's bend_deg must be 0"),
+            "{e}"
+        );
+        let text = sample()
+            .to_json_string()
+            .replace("\"version\": 1", "\"version\": 2");
+        std::fs::write(&f, text).unwrap();
+        let e = BendPlan::read(&f).unwrap_err().to_string();
+        assert!(e.contains("version 2 is not supported"), "{e}");
+        // write refuses to overwrite without force, and is atomic.
+        let e = sample().write(&f, false).unwrap_err().to_string();
+        assert!(e.contains("already exists"), "{e}");
+        sample().write(&f, true).unwrap();
+        assert!(BendPlan::read(&f).is_ok());
+    }
 }

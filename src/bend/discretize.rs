@@ -1,0 +1,781 @@
+//! Discretisation of a target polyline (mm) into a bendable wire: straights joined by bends
+//! around a die of centreline radius R, within the machine's minimum straight and maximum bend,
+//! and within a deviation tolerance when the limits allow.
+//!
+//! Source: corner placement at a pitch plus Douglas–Peucker-style refinement (Douglas & Peucker,
+//! "Algorithms for the reduction of the number of points required to represent a digitized
+//! line", Cartographica 10(2), 1973: split where the distance is worst, repeat) with the
+//! distance measured to the wire *as bent*: every corner is rounded by the fillet arc of radius R
+//! tangent to both legs (the classic corner fillet: setback t = R·tan(θ/2), arc length R·θ,
+//! centre at the tangent point + R·m, m ⟂ incoming leg in the bending plane).
+//!
+//! Steps:
+//! 1. **Working polyline** W: the target with points inserted so no piece is longer than the
+//!    sampling step h (deviation is sampled at h, so it is within h/2 of the exact value; h is
+//!    at most tolerance/10).
+//! 2. **Corners at a pitch**: target vertices turning by ≥ `sharp` are kept as corners; between
+//!    two of them the arclength L is cut into n = max(1, round(L/pitch)) equal pieces whose ends
+//!    are corners. Corners where the wire does not turn are dropped.
+//! 3. **Limits** (repeated until nothing changes): a corner turning less than `min_bend` is
+//!    removed; a straight between tangent points shorter than the minimum (interior) or negative
+//!    (ends), |C_{k+1} − C_k| − t_k − t_{k+1} < s_min, is resolved by merging its two corners
+//!    (smooth) or removing the weaker one (sharp); a bend over the maximum is split into two
+//!    corners at arclength s ± a, a = (s_min + 2R·tan(θ/4)) / (2·cos(θ/2)), each turning ≈ θ/2.
+//! 4. **Refinement**: the span (stretch between two corners) with the largest deviation gets a
+//!    new corner at its worst target point, if every straight stays legal and the deviation of
+//!    the affected spans drops; repeated until every span is within tolerance or no split helps.
+//! 5. **Deviation**: per span, the largest of (a) the distance from each target sample to the
+//!    bent wire (arcs included) and (b) the distance from wire samples every h to the target,
+//!    both measured against the corresponding stretch only (a wire passing close to another part
+//!    of itself does not count as close).
+
+use crate::bend::frame::setback;
+use crate::geom::{angle_between, point_segment_distance, Point3, Vec3};
+use std::cmp::Ordering;
+use std::collections::{BTreeSet, BinaryHeap};
+
+/// What the discretiser needs: lengths in mm, angles in radians.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Params {
+    /// Die centreline radius R.
+    pub r: f64,
+    /// Shortest straight between two bends.
+    pub min_straight: f64,
+    /// Largest bend.
+    pub max_bend: f64,
+    /// Corner spacing along smooth stretches.
+    pub pitch: f64,
+    /// Deviation tolerance.
+    pub tol: f64,
+    /// Target vertices turning at least this much stay corners.
+    pub sharp: f64,
+    /// Bends smaller than this are dropped.
+    pub min_bend: f64,
+    /// Split spans whose deviation exceeds the tolerance.
+    pub refine: bool,
+}
+
+/// The result: corner polyline and its measured deviation.
+#[derive(Debug, Clone)]
+pub(crate) struct Discretized {
+    /// C_0 .. C_m: wire start, bend corners, wire end (mm, model frame).
+    pub corners: Vec<Point3>,
+    /// Largest distance between the bent wire and the target, mm.
+    pub deviation: f64,
+    /// Arclength along the target (mm) near which the deviation is largest.
+    pub worst_s: f64,
+    /// Corners the limits would not let the planner split or place (for warnings).
+    pub limited: bool,
+}
+
+/// Remove consecutive points closer than `eps`.
+pub(crate) fn dedup(points: &[Point3], eps: f64) -> Vec<Point3> {
+    let mut out: Vec<Point3> = Vec::with_capacity(points.len());
+    for p in points {
+        if out.last().is_none_or(|q| (p - q).norm() > eps) {
+            out.push(*p);
+        }
+    }
+    out
+}
+
+/// Cumulative arclength of a polyline.
+pub(crate) fn arclength(points: &[Point3]) -> Vec<f64> {
+    let mut s = Vec::with_capacity(points.len());
+    let mut acc = 0.0;
+    for (i, p) in points.iter().enumerate() {
+        if i > 0 {
+            acc += (p - points[i - 1]).norm();
+        }
+        s.push(acc);
+    }
+    s
+}
+
+/// The working polyline: target vertices plus key points plus subdivisions (step ≤ h).
+struct Work<'a> {
+    /// Target (deduplicated), used for the wire → target distance.
+    target: &'a [Point3],
+    /// Target arclengths.
+    target_s: Vec<f64>,
+    /// W points.
+    pts: Vec<Point3>,
+    /// W arclengths.
+    s: Vec<f64>,
+    /// W indices that must stay corners if possible (sharp target vertices).
+    sharp: Vec<bool>,
+    /// Sampling step.
+    h: f64,
+}
+
+impl<'a> Work<'a> {
+    /// Step 1 and 2: build W with the key points and return it with the initial corner indices.
+    fn new(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<usize>) {
+        let ts = arclength(target);
+        let total = *ts.last().unwrap_or(&0.0);
+        let n = target.len();
+        // Sampling step: tolerance/10, not coarser than pitch/4, capped at 4M samples.
+        let mut h = (p.tol / 10.0).min(p.pitch / 4.0).max(1e-3);
+        if total / h > 4.0e6 {
+            h = total / 4.0e6;
+        }
+        // Sharp vertices (and the ends) split the target into smooth stretches.
+        let mut forced = vec![0usize];
+        for i in 1..n.saturating_sub(1) {
+            let a = angle_between(&(target[i] - target[i - 1]), &(target[i + 1] - target[i]));
+            if a >= p.sharp {
+                forced.push(i);
+            }
+        }
+        forced.push(n - 1);
+        // Key positions (arclength) at the pitch inside each stretch.
+        let mut keys: Vec<f64> = Vec::new();
+        for w in forced.windows(2) {
+            let (sa, sb) = (ts[w[0]], ts[w[1]]);
+            let pieces = ((sb - sa) / p.pitch).round().max(1.0) as usize;
+            for k in 1..pieces {
+                keys.push(sa + (sb - sa) * k as f64 / pieces as f64);
+            }
+        }
+        // Build W segment by segment: anchors are the segment ends and the keys inside it.
+        let snap = 1e-7;
+        let mut pts = Vec::new();
+        let mut s = Vec::new();
+        let mut sharp = Vec::new();
+        let mut corner_w = Vec::new();
+        let mut is_forced = vec![false; n];
+        for &f in &forced {
+            is_forced[f] = true;
+        }
+        let mut ki = 0;
+        for j in 0..n - 1 {
+            // Anchor positions along this segment, as arclengths.
+            let (s0, s1) = (ts[j], ts[j + 1]);
+            let mut anchors: Vec<(f64, bool)> = vec![(s0, is_forced[j])];
+            if is_forced[j] {
+                corner_w.push(pts.len());
+            }
+            // Keys that fall on vertex j itself make it a corner.
+            while ki < keys.len() && keys[ki] <= s0 + snap {
+                if keys[ki] >= s0 - snap {
+                    corner_w.push(pts.len());
+                }
+                ki += 1;
+            }
+            let mut seg_keys = Vec::new();
+            while ki < keys.len() && keys[ki] < s1 - snap {
+                seg_keys.push(keys[ki]);
+                ki += 1;
+            }
+            for k in seg_keys {
+                anchors.push((k, true));
+            }
+            anchors.push((s1, false));
+            let (a, b) = (target[j], target[j + 1]);
+            let len = s1 - s0;
+            for w in anchors.windows(2) {
+                let (u0, key0) = w[0];
+                let u1 = w[1].0;
+                if key0 && u0 > s0 {
+                    corner_w.push(pts.len());
+                }
+                let m = ((u1 - u0) / h).ceil().max(1.0) as usize;
+                for q in 0..m {
+                    let u = u0 + (u1 - u0) * q as f64 / m as f64;
+                    let t = if len > 0.0 { (u - s0) / len } else { 0.0 };
+                    pts.push(a + (b - a) * t);
+                    s.push(u);
+                    sharp.push(q == 0 && u0 == s0 && is_forced[j] && j > 0);
+                }
+            }
+        }
+        // Last vertex.
+        corner_w.push(pts.len());
+        pts.push(target[n - 1]);
+        s.push(ts[n - 1]);
+        sharp.push(false);
+        // Keys snapped to the final vertex, and any key index duplicates.
+        corner_w.sort_unstable();
+        corner_w.dedup();
+        (
+            Work {
+                target,
+                target_s: ts,
+                pts,
+                s,
+                sharp,
+                h,
+            },
+            corner_w,
+        )
+    }
+}
+
+/// Turning angles are capped just below π so setbacks stay finite.
+const MAX_TURN: f64 = std::f64::consts::PI - 1e-6;
+
+/// Turning angle at W index `c` between neighbours `a` and `b`.
+fn turn(w: &Work, a: usize, c: usize, b: usize) -> f64 {
+    angle_between(&(w.pts[c] - w.pts[a]), &(w.pts[b] - w.pts[c]))
+}
+
+/// Angle at each corner of the list (0 at the ends).
+fn angles(w: &Work, cs: &[usize]) -> Vec<f64> {
+    let mut th = vec![0.0; cs.len()];
+    for k in 1..cs.len().saturating_sub(1) {
+        th[k] = turn(w, cs[k - 1], cs[k], cs[k + 1]);
+    }
+    th
+}
+
+/// Straight between tangent points of corners k and k+1, and the least it must be.
+fn straight(w: &Work, cs: &[usize], th: &[f64], k: usize, p: &Params) -> (f64, f64) {
+    let len = (w.pts[cs[k + 1]] - w.pts[cs[k]]).norm();
+    let l = len - setback(p.r, th[k].min(MAX_TURN)) - setback(p.r, th[k + 1].min(MAX_TURN));
+    let need = if k == 0 || k + 2 == cs.len() {
+        0.0
+    } else {
+        p.min_straight
+    };
+    (l, need)
+}
+
+/// True when every straight and bend in `cs[lo..=hi]` (corner positions) is legal.
+fn legal_around(w: &Work, cs: &[usize], lo: usize, hi: usize, p: &Params) -> bool {
+    let th = angles(w, cs);
+    let lo = lo.saturating_sub(2);
+    let hi = (hi + 2).min(cs.len() - 1);
+    for k in lo..hi {
+        let (l, need) = straight(w, cs, &th, k, p);
+        if l < need - 1e-9 {
+            return false;
+        }
+    }
+    th[lo..=hi].iter().all(|&t| t <= p.max_bend + 1e-12)
+}
+
+/// Step 3: enforce min bend, min straight and max bend by removing, merging and splitting.
+/// Returns true when some corner could not be made legal.
+fn enforce(w: &Work, cs: &mut Vec<usize>, p: &Params) -> bool {
+    let mut gave_up: BTreeSet<usize> = BTreeSet::new();
+    let cap = 4 * cs.len() + 100;
+    for _ in 0..cap {
+        let th = angles(w, cs);
+        let m = cs.len();
+        // (a) Corners that do not turn enough: remove the smallest.
+        let weak = (1..m.saturating_sub(1))
+            .filter(|&k| th[k] < p.min_bend)
+            .min_by(|&a, &b| th[a].total_cmp(&th[b]));
+        if let Some(k) = weak {
+            cs.remove(k);
+            continue;
+        }
+        // (b) The shortest illegal straight.
+        let short = (0..m - 1)
+            .map(|k| {
+                let (l, need) = straight(w, cs, &th, k, p);
+                (k, l - need)
+            })
+            .filter(|&(_, slack)| slack < -1e-9)
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((k, _)) = short {
+            let (a, b) = (k, k + 1);
+            let a_end = a == 0;
+            let b_end = b == m - 1;
+            if a_end && b_end {
+                break; // a single straight: nothing to do
+            } else if a_end {
+                cs.remove(b);
+            } else if b_end {
+                cs.remove(a);
+            } else {
+                let (sa, sb) = (w.sharp[cs[a]], w.sharp[cs[b]]);
+                if !sa && !sb {
+                    // Merge two smooth corners into one at the middle of their stretch.
+                    let mid = 0.5 * (w.s[cs[a]] + w.s[cs[b]]);
+                    let j = nearest_index(&w.s, mid, cs[a], cs[b]);
+                    cs[a] = j;
+                    cs.remove(b);
+                    if cs[a - 1] == j || cs.get(a + 1) == Some(&j) {
+                        cs.remove(a);
+                    }
+                } else {
+                    // Keep the sharp one (or, both sharp, the stronger one).
+                    let drop = if sa != sb {
+                        if sa {
+                            b
+                        } else {
+                            a
+                        }
+                    } else if th[a] < th[b] {
+                        a
+                    } else {
+                        b
+                    };
+                    cs.remove(drop);
+                }
+            }
+            continue;
+        }
+        // (c) Bends over the limit: split the largest one not given up on.
+        let over = (1..m.saturating_sub(1))
+            .filter(|&k| th[k] > p.max_bend + 1e-12 && !gave_up.contains(&cs[k]))
+            .max_by(|&a, &b| th[a].total_cmp(&th[b]));
+        if let Some(k) = over {
+            let t = th[k];
+            let c = cs[k];
+            let a = (p.min_straight + 2.0 * setback(p.r, 0.5 * t))
+                / (2.0 * (0.5 * t).cos().max(1e-6))
+                * 1.05
+                + w.h;
+            let (sp, sq) = (w.s[cs[k - 1]], w.s[cs[k + 1]]);
+            let (s1, s2) = (w.s[c] - a, w.s[c] + a);
+            if s1 > sp && s2 < sq {
+                let i1 = nearest_index(&w.s, s1, cs[k - 1], c);
+                let i2 = nearest_index(&w.s, s2, c, cs[k + 1]);
+                let mut trial = cs.clone();
+                trial[k] = i1;
+                trial.insert(k + 1, i2);
+                let ok = i1 > cs[k - 1] && i2 < cs[k + 1] && {
+                    let th2 = angles(w, &trial);
+                    (k.saturating_sub(2)..(k + 3).min(trial.len() - 1)).all(|j| {
+                        let (l, need) = straight(w, &trial, &th2, j, p);
+                        l >= need - 1e-9
+                    })
+                };
+                if ok {
+                    *cs = trial;
+                    continue;
+                }
+            }
+            gave_up.insert(c);
+            continue;
+        }
+        break;
+    }
+    let th = angles(w, cs);
+    (1..cs.len().saturating_sub(1)).any(|k| th[k] > p.max_bend + 1e-12)
+}
+
+/// Index in `s[lo+1..hi]` (exclusive ends) nearest to `x`; `lo` or `hi` when there is none inside.
+fn nearest_index(s: &[f64], x: f64, lo: usize, hi: usize) -> usize {
+    if hi <= lo + 1 {
+        return if (x - s[lo]).abs() <= (s[hi] - x).abs() {
+            lo
+        } else {
+            hi
+        };
+    }
+    let i = s[lo + 1..hi].partition_point(|&v| v < x) + lo + 1;
+    let cands = [i.saturating_sub(1).max(lo + 1), i.min(hi - 1)];
+    *cands
+        .iter()
+        .min_by(|&&a, &&b| (s[a] - x).abs().total_cmp(&(s[b] - x).abs()))
+        .unwrap_or(&(lo + 1))
+}
+
+/// The fillet arc at a corner: P(u) = O + R·(e1·cos u + e2·sin u), u ∈ [0, θ], where
+/// e1 = −m points from the centre O to the incoming tangent point and e2 = d0 is the incoming
+/// direction.
+#[derive(Debug, Clone, Copy)]
+struct Arc {
+    centre: Point3,
+    e1: Vec3,
+    e2: Vec3,
+    r: f64,
+    th: f64,
+}
+
+impl Arc {
+    fn point(&self, u: f64) -> Point3 {
+        self.centre + (self.e1 * u.cos() + self.e2 * u.sin()) * self.r
+    }
+
+    /// Exact distance from `q` to the arc: the nearest point of the full circle is
+    /// O + R·(in-plane direction of q); if it lies outside the arc, the nearest is an end.
+    fn distance(&self, q: &Point3) -> f64 {
+        let v = q - self.centre;
+        let (x, y) = (v.dot(&self.e1), v.dot(&self.e2));
+        let a = y.atan2(x);
+        if (0.0..=self.th).contains(&a) {
+            let rho = x.hypot(y);
+            let z2 = (v.norm_squared() - rho * rho).max(0.0);
+            ((rho - self.r).powi(2) + z2).sqrt()
+        } else {
+            (q - self.point(0.0))
+                .norm()
+                .min((q - self.point(self.th)).norm())
+        }
+    }
+}
+
+/// The fillet arc at corner `pc` between `pa` and `pb`; `None` when R = 0 or the wire does not
+/// turn (the wire then passes through the corner point).
+fn fillet(pa: &Point3, pc: &Point3, pb: &Point3, r: f64) -> Option<Arc> {
+    let d0 = (pc - pa).normalize();
+    let d1 = (pb - pc).normalize();
+    let th = angle_between(&d0, &d1).min(MAX_TURN);
+    if r == 0.0 || th < 1e-12 {
+        return None;
+    }
+    // In-plane normal toward the arc's centre: component of d1 perpendicular to d0.
+    let perp = d1 - d0 * d1.dot(&d0);
+    let m = if perp.norm() > 1e-12 {
+        perp.normalize()
+    } else {
+        any_perpendicular(&d0)
+    };
+    let start = pc - d0 * setback(r, th);
+    Some(Arc {
+        centre: start + m * r,
+        e1: -m,
+        e2: d0,
+        r,
+        th,
+    })
+}
+
+/// Some unit vector perpendicular to `d`.
+pub(crate) fn any_perpendicular(d: &Vec3) -> Vec3 {
+    let e = if d.x.abs() < 0.9 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
+    d.cross(&e).normalize()
+}
+
+/// Deviation of span (cs[k], cs[k+1]); returns (deviation, W index of the worst target sample,
+/// the worst target sample's distance).
+fn span_deviation(w: &Work, cs: &[usize], k: usize, r: f64) -> (f64, usize, f64) {
+    let (a, b) = (cs[k], cs[k + 1]);
+    let arc_a = (k > 0)
+        .then(|| fillet(&w.pts[cs[k - 1]], &w.pts[a], &w.pts[b], r))
+        .flatten();
+    let arc_b = (k + 2 < cs.len())
+        .then(|| fillet(&w.pts[a], &w.pts[b], &w.pts[cs[k + 2]], r))
+        .flatten();
+    // The straight between tangent points (corner points where there is no arc).
+    let s0 = arc_a.map_or(w.pts[a], |c| c.point(c.th));
+    let s1 = arc_b.map_or(w.pts[b], |c| c.point(0.0));
+    // (a) Target samples of this stretch to the bent wire (both arcs and the straight).
+    let mut worst = (0.0f64, a);
+    for i in a..=b {
+        let q = &w.pts[i];
+        let mut d = point_segment_distance(q, &s0, &s1);
+        if let Some(c) = &arc_a {
+            d = d.min(c.distance(q));
+        }
+        if let Some(c) = &arc_b {
+            d = d.min(c.distance(q));
+        }
+        if d > worst.0 {
+            worst = (d, i);
+        }
+    }
+    // (b) Wire samples every h (second half of arc a, the straight, first half of arc b) to
+    // the target near this stretch.
+    let mut samples: Vec<Point3> = Vec::new();
+    let arc_samples = |c: &Arc, u0: f64, u1: f64, out: &mut Vec<Point3>| {
+        let n = ((u1 - u0) * c.r / w.h).ceil().max(1.0) as usize;
+        out.extend((0..=n).map(|q| c.point(u0 + (u1 - u0) * q as f64 / n as f64)));
+    };
+    if let Some(c) = &arc_a {
+        arc_samples(c, 0.5 * c.th, c.th, &mut samples);
+    }
+    let len = (s1 - s0).norm();
+    let n = (len / w.h).ceil().max(1.0) as usize;
+    samples.extend((0..=n).map(|q| s0 + (s1 - s0) * (q as f64 / n as f64)));
+    if let Some(c) = &arc_b {
+        arc_samples(c, 0.0, 0.5 * c.th, &mut samples);
+    }
+    let reach = |c: &Option<Arc>| c.map_or(0.0, |c| setback(c.r, c.th) + c.r);
+    let lo_s = w.s[a] - reach(&arc_a) - 2.0 * w.h;
+    let hi_s = w.s[b] + reach(&arc_b) + 2.0 * w.h;
+    let ts = &w.target_s;
+    let lo = ts.partition_point(|&v| v < lo_s).saturating_sub(1);
+    let hi = (ts.partition_point(|&v| v <= hi_s) + 1).min(ts.len());
+    let tgt = &w.target[lo..hi];
+    let mut back = 0.0f64;
+    for x in &samples {
+        let d = if tgt.len() == 1 {
+            (x - tgt[0]).norm()
+        } else {
+            tgt.windows(2)
+                .map(|t| point_segment_distance(x, &t[0], &t[1]))
+                .fold(f64::INFINITY, f64::min)
+        };
+        back = back.max(d);
+    }
+    (worst.0.max(back), worst.1, worst.0)
+}
+
+/// A span in the refinement queue, largest deviation first.
+#[derive(PartialEq)]
+struct Queued {
+    dev: f64,
+    a: usize,
+    b: usize,
+}
+
+impl Eq for Queued {}
+
+impl PartialOrd for Queued {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl Ord for Queued {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.dev
+            .total_cmp(&o.dev)
+            .then_with(|| o.a.cmp(&self.a))
+            .then_with(|| o.b.cmp(&self.b))
+    }
+}
+
+/// Step 4: split the worst spans while it helps and stays legal.
+fn refine(w: &Work, cs: &mut Vec<usize>, p: &Params) {
+    let mut heap = BinaryHeap::new();
+    for k in 0..cs.len() - 1 {
+        let (d, _, _) = span_deviation(w, cs, k, p.r);
+        heap.push(Queued {
+            dev: d,
+            a: cs[k],
+            b: cs[k + 1],
+        });
+    }
+    let cap = 20 * w.pts.len().min(100_000) + 100;
+    let mut iters = 0;
+    while let Some(q) = heap.pop() {
+        iters += 1;
+        if iters > cap || q.dev <= p.tol {
+            break;
+        }
+        // Still a span of the current corners?
+        let Ok(k) = cs.binary_search(&q.a) else {
+            continue;
+        };
+        if cs.get(k + 1) != Some(&q.b) {
+            continue;
+        }
+        let (dev, worst_i, _) = span_deviation(w, cs, k, p.r);
+        if (dev - q.dev).abs() > 1e-12 {
+            heap.push(Queued { dev, ..q });
+            continue;
+        }
+        // Accept a split when both halves beat the span and the neighbouring spans (whose end
+        // arcs change) get no worse than they were or than the halves.
+        let lo = k.saturating_sub(1);
+        let old_prev = (k > 0).then(|| span_deviation(w, cs, k - 1, p.r).0);
+        let old_next = (k + 2 < cs.len()).then(|| span_deviation(w, cs, k + 1, p.r).0);
+        let mid = nearest_index(&w.s, 0.5 * (w.s[q.a] + w.s[q.b]), q.a, q.b);
+        let mut tried = Vec::new();
+        let mut done = false;
+        for cand in [worst_i, mid] {
+            if cand <= q.a || cand >= q.b || tried.contains(&cand) {
+                continue;
+            }
+            tried.push(cand);
+            let mut trial = cs.clone();
+            trial.insert(k + 1, cand);
+            if !legal_around(w, &trial, k, k + 2, p) {
+                continue;
+            }
+            let halves = span_deviation(w, &trial, k, p.r)
+                .0
+                .max(span_deviation(w, &trial, k + 1, p.r).0);
+            let ok_prev = old_prev
+                .is_none_or(|o| span_deviation(w, &trial, k - 1, p.r).0 <= o.max(halves) + 1e-12);
+            let ok_next = old_next
+                .is_none_or(|o| span_deviation(w, &trial, k + 2, p.r).0 <= o.max(halves) + 1e-12);
+            if halves < dev - 1e-9 && ok_prev && ok_next {
+                *cs = trial;
+                for j in lo..(k + 3).min(cs.len() - 1) {
+                    let (d, _, _) = span_deviation(w, cs, j, p.r);
+                    heap.push(Queued {
+                        dev: d,
+                        a: cs[j],
+                        b: cs[j + 1],
+                    });
+                }
+                done = true;
+                break;
+            }
+        }
+        let _ = done;
+    }
+}
+
+/// Discretise `target` (mm, deduplicated, ≥ 2 points) into a corner polyline.
+pub(crate) fn discretize(target: &[Point3], p: &Params) -> Discretized {
+    let (w, mut cs) = Work::new(target, p);
+    // Drop corners where the wire does not turn (e.g. pitch points on straight stretches).
+    let th = angles(&w, &cs);
+    let keep: Vec<usize> = (0..cs.len())
+        .filter(|&k| k == 0 || k + 1 == cs.len() || th[k] > 1e-9)
+        .map(|k| cs[k])
+        .collect();
+    cs = keep;
+    let mut limited = enforce(&w, &mut cs, p);
+    if p.refine {
+        refine(&w, &mut cs, p);
+        limited |= enforce(&w, &mut cs, p);
+    }
+    let (deviation, worst_s) = measure(&w, &cs, p.r);
+    Discretized {
+        corners: cs.iter().map(|&i| w.pts[i]).collect(),
+        deviation,
+        worst_s,
+        limited,
+    }
+}
+
+/// Step 5 over all spans: (deviation, arclength of the worst span's start).
+fn measure(w: &Work, cs: &[usize], r: f64) -> (f64, f64) {
+    let mut best = (0.0, 0.0);
+    for k in 0..cs.len() - 1 {
+        let (d, i, _) = span_deviation(w, cs, k, r);
+        if d > best.0 {
+            best = (d, w.s[i]);
+        }
+    }
+    best
+}
+
+/// Deviation between the wire bent through `corners` (fillets of radius `r`) and `target`,
+/// sampled every `tol/10`: for checks and tests. Corners must lie on the target, in order.
+#[cfg(test)]
+pub(crate) fn deviation_of(target: &[Point3], corners: &[Point3], r: f64, tol: f64) -> f64 {
+    let p = Params {
+        r,
+        min_straight: 0.0,
+        max_bend: std::f64::consts::PI,
+        pitch: f64::INFINITY,
+        tol,
+        sharp: 0.0,
+        min_bend: 0.0,
+        refine: false,
+    };
+    // Every target vertex is a key, so the corners are found as W indices.
+    let (w, _) = Work::new(target, &p);
+    let mut cs = Vec::new();
+    let mut from = 0;
+    for c in corners {
+        let i = (from..w.pts.len())
+            .min_by(|&a, &b| (w.pts[a] - c).norm().total_cmp(&(w.pts[b] - c).norm()))
+            .unwrap_or(from);
+        cs.push(i);
+        from = i;
+    }
+    measure(&w, &cs, r).0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(r: f64) -> Params {
+        Params {
+            r,
+            min_straight: 2.0,
+            max_bend: 135f64.to_radians(),
+            pitch: 6.0,
+            tol: 0.5,
+            sharp: 20f64.to_radians(),
+            min_bend: 0.1f64.to_radians(),
+            refine: true,
+        }
+    }
+
+    fn pts(v: &[[f64; 3]]) -> Vec<Point3> {
+        v.iter().map(|&p| Point3::from(p)).collect()
+    }
+
+    #[test]
+    fn chair_keeps_its_corners_and_reports_the_fillet_gap() {
+        let t = pts(&[
+            [0.0, 0.0, 0.0],
+            [30.0, 0.0, 0.0],
+            [30.0, 30.0, 0.0],
+            [30.0, 30.0, 30.0],
+            [60.0, 30.0, 30.0],
+        ]);
+        let d = discretize(&t, &params(2.8));
+        assert_eq!(d.corners, t);
+        // A 90° corner rounded with R: the vertex is R·(sec 45° − 1) from the arc.
+        let want = 2.8 * (2f64.sqrt() - 1.0);
+        assert!(
+            (d.deviation - want).abs() < 0.01,
+            "{} vs {want}",
+            d.deviation
+        );
+        let d0 = discretize(&t, &params(0.0));
+        assert!(d0.deviation < 1e-9);
+    }
+
+    #[test]
+    fn circle_within_tolerance_and_equal_pitch() {
+        let n = 400;
+        let t: Vec<Point3> = (0..=n)
+            .map(|i| {
+                let a = std::f64::consts::PI * i as f64 / n as f64;
+                Point3::new(40.0 * a.cos(), 40.0 * a.sin(), 0.0)
+            })
+            .collect();
+        let d = discretize(&t, &params(2.8));
+        assert!(d.deviation <= 0.5, "{}", d.deviation);
+        // Half circle of length 125.7 at pitch 6: 21 pieces.
+        assert_eq!(d.corners.len(), 22);
+        // Honest: an independent re-measure of the same corners agrees.
+        // (corners snap to the re-measure's own samples, h/2 = 0.025 mm apart at most).
+        let again = deviation_of(&t, &d.corners, 2.8, 0.5);
+        assert!(
+            (again - d.deviation).abs() < 0.03,
+            "{again} vs {}",
+            d.deviation
+        );
+    }
+
+    #[test]
+    fn over_limit_corner_is_split_and_short_straights_removed() {
+        // A 160° hairpin with long legs: max bend 135° forces two bends of about 80°.
+        let a = 160f64.to_radians();
+        let t = pts(&[
+            [0.0, 0.0, 0.0],
+            [40.0, 0.0, 0.0],
+            [40.0 + 40.0 * a.cos(), 40.0 * a.sin(), 0.0],
+        ]);
+        let d = discretize(&t, &params(2.8));
+        assert_eq!(d.corners.len(), 4);
+        let p = params(2.8);
+        let th1 = angle_between(
+            &(d.corners[1] - d.corners[0]),
+            &(d.corners[2] - d.corners[1]),
+        );
+        assert!(
+            th1 < p.max_bend && th1 > 70f64.to_radians(),
+            "{}",
+            th1.to_degrees()
+        );
+        // A hairpin 1 mm wide: two 90° bends need 2 mm of straight plus two 0.5 mm setbacks
+        // between them, so the legs end up ≥ 3 mm apart and the deviation is ≥ 1 mm.
+        let t = pts(&[
+            [0.0, 0.0, 0.0],
+            [20.0, 0.0, 0.0],
+            [20.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ]);
+        let p = params(0.5);
+        let d = discretize(&t, &p);
+        assert!(d.deviation > 0.99, "{}", d.deviation);
+        let c = &d.corners;
+        for k in 1..c.len() - 2 {
+            let t0 = angle_between(&(c[k] - c[k - 1]), &(c[k + 1] - c[k]));
+            let t1 = angle_between(&(c[k + 1] - c[k]), &(c[k + 2] - c[k + 1]));
+            let l = (c[k + 1] - c[k]).norm() - setback(p.r, t0) - setback(p.r, t1);
+            assert!(l >= p.min_straight - 1e-9, "straight {k}: {l}");
+        }
+    }
+}
