@@ -1,16 +1,109 @@
-//! `wireart sheet` (not implemented yet).
+//! `wireart sheet plan.json [--paper a4|letter] [--fit] -o sheets/`: print-ready SVG assembly
+//! sheets in real millimetres.
 
+use super::exit::{Exit, WithExit};
 use super::Ctx;
+use anyhow::Context as _;
+use std::path::PathBuf;
+use wireart::bend::BendPlan;
+use wireart::output::OutputDir;
+use wireart::sheet::{sheets, Paper, SheetOptions};
 
 /// Arguments of `wireart sheet`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Inputs.
-    inputs: Vec<std::path::PathBuf>,
+    /// The bend plan (plan.json from `wireart plan`).
+    pub plan: PathBuf,
+    /// Paper size: a4 or letter.
+    #[arg(long, default_value = "a4", value_parser = parse_paper)]
+    pub paper: Paper,
+    /// Scale a full-size drawing larger than the page down to one page (the scale is printed)
+    /// instead of tiling it over pages with alignment marks.
+    #[arg(long)]
+    pub fit: bool,
+    /// Wire diameter in mm, printed on the pages (plans do not record it).
+    #[arg(long, value_name = "MM")]
+    pub wire_diameter: Option<f64>,
+    /// Wire material, printed on the pages.
+    #[arg(long)]
+    pub material: Option<String>,
+    /// Also write a PNG of every page (150 dpi), to check the pages on screen.
+    #[arg(long)]
+    pub png: bool,
+    /// Output directory (created whole, or not at all; --force replaces it).
+    #[arg(short, long, value_name = "DIR")]
+    pub output: PathBuf,
+}
+
+fn parse_paper(s: &str) -> Result<Paper, String> {
+    Paper::parse(s).ok_or_else(|| format!("unknown paper '{s}'; use a4 or letter"))
+}
+
+/// Read a plan file.
+pub fn read_plan(path: &std::path::Path) -> anyhow::Result<BendPlan> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read", path.display()))
+        .exit_code(Exit::Input)?;
+    let plan: BendPlan = serde_json::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{}: not a bend plan: {e}", path.display()))
+        .exit_code(Exit::Input)?;
+    if plan.version != 1 {
+        return Err(anyhow::anyhow!(
+            "{}: plan version {} is not supported; this wireart reads version 1",
+            path.display(),
+            plan.version
+        ))
+        .exit_code(Exit::Input);
+    }
+    Ok(plan)
 }
 
 /// Run `wireart sheet`.
-pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let _ = args.inputs;
-    anyhow::bail!("`wireart sheet` is not implemented yet")
+pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    if let Some(d) = args.wire_diameter {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(anyhow::anyhow!(
+                "--wire-diameter must be a positive number of mm, not {d}"
+            ))
+            .exit_code(Exit::Input);
+        }
+    }
+    let plan = read_plan(&args.plan)?;
+    let opts = SheetOptions {
+        paper: args.paper,
+        fit: args.fit,
+        wire_diameter_mm: args.wire_diameter,
+        material: args.material.clone(),
+        source_name: args.plan.file_name().map_or_else(
+            || args.plan.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        ),
+    };
+    let pages = sheets(&plan, &opts).exit_code(Exit::Input)?;
+    let dir = OutputDir::create(&args.output, ctx.force)?;
+    for p in &pages {
+        let path = dir.path().join(&p.file_name);
+        std::fs::write(&path, &p.svg)
+            .with_context(|| format!("{}: cannot write", path.display()))
+            .exit_code(Exit::Output)?;
+        if args.png {
+            let (w_mm, _) = args.paper.size_mm();
+            let px = (w_mm / 25.4 * 150.0).round() as u32;
+            let img = wireart::sheet::png::render(&p.svg, px).exit_code(Exit::Output)?;
+            let png = path.with_extension("png");
+            std::fs::write(&png, img.png())
+                .with_context(|| format!("{}: cannot write", png.display()))
+                .exit_code(Exit::Output)?;
+        }
+    }
+    let dest = dir.commit()?;
+    if !ctx.quiet {
+        println!(
+            "wrote {} pages for {} wires to {}",
+            pages.len(),
+            plan.wires.len(),
+            dest.display()
+        );
+    }
+    Ok(())
 }

@@ -1,16 +1,66 @@
-//! `wireart tubes` (not implemented yet).
+//! `wireart tubes INPUT -o tubes.obj [--radius R]`: a tube mesh (spheres, cylinders, end tori)
+//! of a network, paths or plan, one OBJ group per wire.
 
+use super::exit::{Exit, WithExit};
+use super::preview::{check_radius, default_radius, load_wires};
 use super::Ctx;
+use std::path::PathBuf;
+use wireart::network::extension;
+use wireart::output::write_atomic;
+use wireart::sheet::tubes::{tube_mesh, TubeOptions};
 
 /// Arguments of `wireart tubes`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Inputs.
-    inputs: Vec<std::path::PathBuf>,
+    /// A wire network (.json or .obj), paths or a plan (.json).
+    pub input: PathBuf,
+    /// Output mesh (.obj).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Tube radius (mm for a plan, model units otherwise; default: 1 mm for a plan, 0.5 % of
+    /// the bounding-box diagonal otherwise).
+    #[arg(long, value_name = "R")]
+    pub radius: Option<f64>,
+    /// Segments around each circle.
+    #[arg(long, default_value_t = 16)]
+    pub segments: usize,
 }
 
 /// Run `wireart tubes`.
-pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let _ = args.inputs;
-    anyhow::bail!("`wireart tubes` is not implemented yet")
+pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    check_radius(args.radius)?;
+    if extension(&args.output).as_deref() != Some("obj") {
+        return Err(anyhow::anyhow!(
+            "{}: the tube mesh is written as .obj",
+            args.output.display()
+        ))
+        .exit_code(Exit::Input);
+    }
+    if !(3..=256).contains(&args.segments) {
+        return Err(anyhow::anyhow!(
+            "--segments must be between 3 and 256, not {}",
+            args.segments
+        ))
+        .exit_code(Exit::Input);
+    }
+    let wires = load_wires(&args.input)?;
+    let radius = args.radius.unwrap_or_else(|| default_radius(&wires));
+    let mesh = tube_mesh(
+        &wires.polylines,
+        &TubeOptions {
+            radius,
+            segments: args.segments,
+        },
+    );
+    write_atomic(&args.output, mesh.to_obj().as_bytes(), ctx.force)?;
+    if !ctx.quiet {
+        println!(
+            "wrote {} ({} wires, {} triangles, radius {})",
+            args.output.display(),
+            mesh.groups.len(),
+            mesh.triangle_count(),
+            radius
+        );
+    }
+    Ok(())
 }
