@@ -2,3 +2,4 @@
 //! streaming. One [`program::Program`] feeds every output.
 
 pub mod program;
+pub mod serial;
