@@ -1,6 +1,10 @@
 //! Triangle meshes: loading (OBJ through tobj, STL), validation, topology, remeshing and
 //! surface sampling.
 
+pub mod load;
+
+pub use load::{load, load_bytes, Loaded, MeshError, MeshFormat};
+
 use crate::geom::{Aabb, Point3, Vec3};
 
 /// An indexed triangle mesh in the input model's coordinates.

@@ -1,0 +1,174 @@
+//! Mesh loading, topology and sampling on the bundled example models and on broken files
+//! written by the tests.
+
+use std::path::{Path, PathBuf};
+use wireart::mesh::{load, MeshError};
+
+fn model(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/models")
+        .join(name)
+}
+
+/// (file, vertices, triangles, bbox min, bbox max) from examples/models and the shared README.
+type Expected = (&'static str, usize, usize, [f64; 3], [f64; 3]);
+const MODELS: &[Expected] = &[
+    ("cube.obj", 26, 48, [-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]),
+    (
+        "torus.obj",
+        2304,
+        4608,
+        [-1.25, -0.25, -1.25],
+        [1.25, 0.25, 1.25],
+    ),
+    (
+        "spot.obj",
+        2930,
+        5856,
+        [-0.471552, -0.736784, -0.668909],
+        [0.471552, 0.953646, 1.049],
+    ),
+    (
+        "plate-holes.obj",
+        618,
+        1252,
+        [0.0, 0.0, 0.0],
+        [203.2, 304.8, 12.7],
+    ),
+];
+
+#[test]
+fn example_models_load_with_expected_counts_and_boxes() {
+    for &(name, nv, nt, min, max) in MODELS {
+        let l = load(&model(name)).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(l.mesh.vertices.len(), nv, "{name} vertices");
+        assert_eq!(l.mesh.triangles.len(), nt, "{name} triangles");
+        assert_eq!(l.triangles_read, nt, "{name}");
+        assert_eq!(
+            l.degenerate_dropped + l.duplicate_faces_dropped,
+            0,
+            "{name}"
+        );
+        assert_eq!(l.unreferenced_vertices, 0, "{name}");
+        // The README rounds to 6 significant digits (plate-holes is float32 data).
+        let b = l.mesh.bbox().unwrap();
+        let tol = 1e-5 * b.diagonal();
+        for k in 0..3 {
+            assert!(
+                (b.min[k] - min[k]).abs() < tol,
+                "{name} min {k}: {}",
+                b.min[k]
+            );
+            assert!(
+                (b.max[k] - max[k]).abs() < tol,
+                "{name} max {k}: {}",
+                b.max[k]
+            );
+        }
+    }
+}
+
+#[test]
+fn cube_area_is_24() {
+    let l = load(&model("cube.obj")).unwrap();
+    assert!((l.mesh.area() - 24.0).abs() < 1e-12, "{}", l.mesh.area());
+}
+
+/// Write `bytes` to a temporary file `name` and load it.
+fn load_written(name: &str, bytes: &[u8]) -> Result<wireart::mesh::Loaded, MeshError> {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join(name);
+    std::fs::write(&p, bytes).unwrap();
+    load(&p)
+}
+
+#[test]
+fn broken_files_give_errors_naming_file_and_line() {
+    let cube = std::fs::read_to_string(model("cube.obj")).unwrap();
+    // Truncated in the middle of a face line: the last line keeps 2 of its 3 indices.
+    let cut = cube.trim_end().rfind(' ').unwrap();
+    let e = load_written("cut.obj", &cube.as_bytes()[..cut]).unwrap_err();
+    let lines = cube.trim_end().lines().count();
+    assert!(
+        matches!(e, MeshError::Parse { line, .. } if line == lines),
+        "{e}"
+    );
+    assert!(e.to_string().contains("cut.obj"), "{e}");
+    // Truncated in the middle of a vertex line.
+    let at = cube.find("v 1 -1 1").unwrap() + 5;
+    let e = load_written("cutv.obj", &cube.as_bytes()[..at]).unwrap_err();
+    assert!(
+        matches!(e, MeshError::NotAMesh { .. } | MeshError::Parse { .. }),
+        "{e}"
+    );
+    // Bad index on a known line.
+    let bad = cube.replacen("f 1 ", "f 99 ", 1);
+    let line = bad.lines().position(|l| l.starts_with("f 99 ")).unwrap() + 1;
+    let e = load_written("bad.obj", bad.as_bytes()).unwrap_err();
+    assert!(
+        matches!(e, MeshError::IndexOutOfRange { line: l, index: 99, count: 26, .. } if l == line),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains(&format!("bad.obj:{line}: face index 99")),
+        "{e}"
+    );
+    // NaN coordinate.
+    let nan = cube.replacen("v 1 -1 1", "v 1 NaN 1", 1);
+    let line = nan.lines().position(|l| l.contains("NaN")).unwrap() + 1;
+    let e = load_written("nan.obj", nan.as_bytes()).unwrap_err();
+    assert!(
+        matches!(e, MeshError::NonFiniteLine { line: l, .. } if l == line),
+        "{e}"
+    );
+    // Empty file.
+    let e = load_written("empty.obj", b"").unwrap_err();
+    assert!(matches!(e, MeshError::Empty { .. }), "{e}");
+    let e = load_written("empty.stl", b"").unwrap_err();
+    assert!(matches!(e, MeshError::Empty { .. }), "{e}");
+}
+
+/// Binary STL bytes of a mesh's triangles.
+fn to_binary_stl(m: &wireart::Mesh) -> Vec<u8> {
+    let mut b = vec![0u8; 80];
+    b.extend((m.triangles.len() as u32).to_le_bytes());
+    for t in 0..m.triangles.len() {
+        b.extend([0u8; 12]);
+        for p in m.corners(t) {
+            for k in 0..3 {
+                b.extend((p[k] as f32).to_le_bytes());
+            }
+        }
+        b.extend([0u8; 2]);
+    }
+    b
+}
+
+#[test]
+fn stl_round_trip_welds_back_to_the_obj_mesh() {
+    let obj = load(&model("cube.obj")).unwrap();
+    let stl = load_written("cube.stl", &to_binary_stl(&obj.mesh)).unwrap();
+    assert_eq!(stl.mesh.vertices.len(), 26);
+    assert_eq!(stl.mesh.triangles.len(), 48);
+    assert_eq!(stl.welded_corners, 48 * 3 - 26);
+    assert!((stl.mesh.area() - 24.0).abs() < 1e-9);
+    // ASCII STL of the same triangles gives the same mesh.
+    let mut text = String::from("solid cube\n");
+    for t in 0..obj.mesh.triangles.len() {
+        text.push_str("facet normal 0 0 0\nouter loop\n");
+        for p in obj.mesh.corners(t) {
+            text.push_str(&format!("vertex {} {} {}\n", p.x, p.y, p.z));
+        }
+        text.push_str("endloop\nendfacet\n");
+    }
+    text.push_str("endsolid cube\n");
+    let ascii = load_written("cube-ascii.STL", text.as_bytes()).unwrap();
+    assert_eq!(ascii.mesh, stl.mesh);
+    // A wrong triangle count in the header.
+    let mut b = to_binary_stl(&obj.mesh);
+    b[80..84].copy_from_slice(&47u32.to_le_bytes());
+    let e = load_written("count.stl", &b).unwrap_err();
+    assert!(matches!(e, MeshError::StlSize { count: 47, .. }), "{e}");
+    assert!(e.to_string().contains("count.stl"), "{e}");
+}
