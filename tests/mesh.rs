@@ -2,7 +2,7 @@
 //! written by the tests.
 
 use std::path::{Path, PathBuf};
-use wireart::mesh::{load, MeshError};
+use wireart::mesh::{load, MeshError, Topology};
 
 fn model(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -171,4 +171,51 @@ fn stl_round_trip_welds_back_to_the_obj_mesh() {
     let e = load_written("count.stl", &b).unwrap_err();
     assert!(matches!(e, MeshError::StlSize { count: 47, .. }), "{e}");
     assert!(e.to_string().contains("count.stl"), "{e}");
+}
+
+/// (file, components, boundary loops, NM edges, NM vertices, genus) of the bundled models,
+/// as the shared models README lists them.
+const TOPOLOGY: &[(&str, usize, usize, usize, usize, i64)] = &[
+    ("cube.obj", 1, 0, 0, 0, 0),
+    ("torus.obj", 1, 0, 0, 0, 1),
+    ("spot.obj", 1, 0, 0, 0, 0),
+    ("plate-holes.obj", 1, 0, 0, 0, 5),
+];
+
+#[test]
+fn example_models_topology() {
+    for &(name, comps, loops, nme, nmv, genus) in TOPOLOGY {
+        let l = load(&model(name)).unwrap();
+        let t = Topology::new(&l.mesh);
+        assert_eq!(t.components.len(), comps, "{name} components");
+        assert_eq!(t.parts.len(), comps, "{name} parts");
+        assert_eq!(t.boundary_loops.len(), loops, "{name} loops");
+        assert_eq!(t.nonmanifold_edges.len(), nme, "{name} NM edges");
+        assert_eq!(t.nonmanifold_vertices.len(), nmv, "{name} NM vertices");
+        let c = &t.components[0];
+        assert_eq!(c.genus, Some(genus), "{name} genus");
+        assert!(c.closed && c.consistent() && c.orientable, "{name}");
+        assert!(c.signed_volume > 0.0, "{name} normals point outward");
+        // Every edge of a closed mesh has exactly two faces; E = 3F/2.
+        assert_eq!(2 * t.edges.len(), 3 * l.mesh.triangles.len(), "{name}");
+    }
+}
+
+#[test]
+fn cube_volume_and_a_hole() {
+    let mut l = load(&model("cube.obj")).unwrap();
+    let t = Topology::new(&l.mesh);
+    assert!((t.components[0].signed_volume - 8.0).abs() < 1e-12);
+    // Cut two adjacent triangles out: one boundary loop of 4 edges, genus undefined.
+    let fs = t.edge_faces(0).to_vec();
+    assert_eq!(fs.len(), 2);
+    l.mesh.triangles = (l.mesh.triangles.iter().enumerate())
+        .filter(|(i, _)| !fs.contains(i))
+        .map(|(_, t)| *t)
+        .collect();
+    let t = Topology::new(&l.mesh);
+    assert_eq!(t.boundary_loops.len(), 1);
+    assert_eq!(t.boundary_loops[0].edges.len(), 4);
+    assert_eq!(t.components[0].genus, None);
+    assert_eq!(t.components[0].euler, 1);
 }

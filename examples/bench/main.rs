@@ -3,6 +3,7 @@
 //! Times every stage and prints one table per section; writes all rows as JSON to
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
+mod mesh;
 mod table;
 
 use std::path::PathBuf;
@@ -26,6 +27,9 @@ fn main() {
     }
     let mut bench = Bench::new(model_dir, only);
     // Sections are added here as stages land; each pushes rows through `bench.run`.
+    if bench.wants("mesh") {
+        mesh::run(&mut bench);
+    }
     let _ = &mut bench;
     bench.print();
     bench.write_json(&json);

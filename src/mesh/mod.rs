@@ -2,8 +2,10 @@
 //! surface sampling.
 
 pub mod load;
+pub mod topology;
 
 pub use load::{load, load_bytes, Loaded, MeshError, MeshFormat};
+pub use topology::{BoundaryLoop, Component, Topology};
 
 use crate::geom::{Aabb, Point3, Vec3};
 

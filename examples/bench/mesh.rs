@@ -1,0 +1,74 @@
+//! Benchmark section `mesh`: load and topology time per model in the model directory.
+
+use super::table::{Bench, Row};
+use serde_json::{json, Map};
+use std::time::Instant;
+use wireart::mesh::{load, Topology};
+
+/// Time `mesh::load` and `Topology::new` on every .obj/.stl in `bench.model_dir`
+/// (best of 3 runs each).
+pub fn run(bench: &mut Bench) {
+    let mut files: Vec<_> = match std::fs::read_dir(&bench.model_dir) {
+        Ok(d) => d
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| e.eq_ignore_ascii_case("obj") || e.eq_ignore_ascii_case("stl"))
+            })
+            .collect(),
+        Err(e) => {
+            eprintln!("mesh: cannot read {}: {e}", bench.model_dir.display());
+            return;
+        }
+    };
+    files.sort();
+    for path in files {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let mut load_ms = f64::INFINITY;
+        let mut topo_ms = f64::INFINITY;
+        let mut result = None;
+        for _ in 0..3 {
+            let t = Instant::now();
+            let loaded = match load(&path) {
+                Ok(l) => l,
+                Err(e) => {
+                    eprintln!("mesh: {e}");
+                    break;
+                }
+            };
+            load_ms = load_ms.min(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            let topo = Topology::new(&loaded.mesh);
+            topo_ms = topo_ms.min(t.elapsed().as_secs_f64() * 1e3);
+            result = Some((loaded, topo));
+        }
+        let Some((loaded, topo)) = result else {
+            continue;
+        };
+        let genus: Vec<String> = topo
+            .components
+            .iter()
+            .filter_map(|c| c.genus.map(|g| g.to_string()))
+            .collect();
+        let mut extra = Map::new();
+        extra.insert("triangles".into(), json!(loaded.mesh.triangles.len()));
+        extra.insert("components".into(), json!(topo.components.len()));
+        extra.insert("loops".into(), json!(topo.boundary_loops.len()));
+        extra.insert("nm_edges".into(), json!(topo.nonmanifold_edges.len()));
+        extra.insert("nm_verts".into(), json!(topo.nonmanifold_vertices.len()));
+        extra.insert("genus".into(), json!(genus.join(" ")));
+        bench.push(Row {
+            section: "mesh".into(),
+            case: format!("load {name}"),
+            ms: load_ms,
+            extra: extra.clone(),
+        });
+        bench.push(Row {
+            section: "mesh".into(),
+            case: format!("topology {name}"),
+            ms: topo_ms,
+            extra: Map::new(),
+        });
+    }
+}
