@@ -1,0 +1,149 @@
+//! `wireart info` run as a binary on the bundled models and on broken files.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn model(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/models")
+        .join(name)
+}
+
+fn wireart(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wireart"))
+        .args(args)
+        .output()
+        .expect("run wireart")
+}
+
+fn info_json(path: &Path) -> Value {
+    let out = wireart(&["info", "--json", path.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("info --json prints JSON")
+}
+
+#[test]
+fn json_for_every_example_model() {
+    // (file, vertices, triangles, genus)
+    for (name, nv, nt, genus) in [
+        ("cube.obj", 26, 48, 0),
+        ("torus.obj", 2304, 4608, 1),
+        ("spot.obj", 2930, 5856, 0),
+        ("plate-holes.obj", 618, 1252, 5),
+    ] {
+        let j = info_json(&model(name));
+        assert_eq!(j["vertices"], nv, "{name}");
+        assert_eq!(j["triangles"], nt, "{name}");
+        assert_eq!(j["components"], 1, "{name}");
+        assert_eq!(j["boundary_loops"], 0, "{name}");
+        assert_eq!(j["nonmanifold_edges"], 0, "{name}");
+        assert_eq!(j["nonmanifold_vertices"], 0, "{name}");
+        assert_eq!(j["genus"], serde_json::json!([genus]), "{name}");
+        assert_eq!(j["euler"], 2 - 2 * genus, "{name}");
+        assert_eq!(j["orientation"], "consistent", "{name}");
+        assert_eq!(j["outward"], true, "{name}");
+        assert_eq!(j["closed"], true, "{name}");
+        let size = j["bbox"]["size"].as_array().unwrap();
+        let min = j["bbox"]["min"].as_array().unwrap();
+        let max = j["bbox"]["max"].as_array().unwrap();
+        for k in 0..3 {
+            let s = max[k].as_f64().unwrap() - min[k].as_f64().unwrap();
+            assert!((size[k].as_f64().unwrap() - s).abs() < 1e-12, "{name}");
+        }
+    }
+    let cube = info_json(&model("cube.obj"));
+    assert_eq!(cube["area"], 24.0);
+    assert_eq!(cube["volume"], 8.0);
+    assert_eq!(cube["bbox"]["size"], serde_json::json!([2.0, 2.0, 2.0]));
+}
+
+#[test]
+fn json_is_stable_between_runs() {
+    let a = wireart(&["info", "--json", model("spot.obj").to_str().unwrap()]);
+    let b = wireart(&["info", "--json", model("spot.obj").to_str().unwrap()]);
+    assert_eq!(a.stdout, b.stdout);
+}
+
+#[test]
+fn text_output_names_the_figures() {
+    let out = wireart(&["info", model("torus.obj").to_str().unwrap()]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let field = |k: &str| {
+        text.lines()
+            .find(|l| l.starts_with(k))
+            .map(|l| l[k.len()..].trim().to_string())
+            .unwrap_or_else(|| panic!("no `{k}` line in\n{text}"))
+    };
+    assert_eq!(field("vertices"), "2304");
+    assert_eq!(field("triangles"), "4608");
+    assert_eq!(field("genus"), "1");
+    assert_eq!(field("orientation"), "consistent, outward");
+    assert_eq!(field("bbox min"), "-1.25 -0.25 -1.25");
+    assert_eq!(field("size"), "2.5 0.5 2.5");
+}
+
+#[test]
+fn open_mesh_with_dropped_faces() {
+    // Two squares (4 triangles) sharing one vertex, plus a repeated and a degenerate face.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("open.obj");
+    std::fs::write(
+        &p,
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 0 0\nv -1 -1 0\nv 0 -1 0\nv 9 9 9\n\
+         f 1 2 3 4\nf 1 5 6 7\nf 3 4 1\nf 1 2 2\n",
+    )
+    .unwrap();
+    let j = info_json(&p);
+    assert_eq!(j["triangles"], 4);
+    assert_eq!(j["dropped"]["duplicate_faces"], 1);
+    assert_eq!(j["dropped"]["degenerate_faces"], 1);
+    assert_eq!(j["dropped"]["unreferenced_vertices"], 1);
+    assert_eq!(j["components"], 2);
+    assert_eq!(j["parts"], 1);
+    assert_eq!(j["boundary_loops"], 2);
+    assert_eq!(j["boundary_curves"], 1);
+    assert_eq!(j["nonmanifold_vertices"], 1);
+    assert_eq!(j["closed"], false);
+    assert_eq!(j["genus"], serde_json::json!([]));
+    assert_eq!(j["outward"], Value::Null);
+    assert_eq!(j["area"], 2.0);
+}
+
+#[test]
+fn bad_inputs_exit_1_with_one_line_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &[u8], &str); 5] = [
+        (
+            "bad.obj",
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+            "bad.obj:4: face index 4",
+        ),
+        (
+            "nan.obj",
+            b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+            "nan.obj:2:",
+        ),
+        ("empty.stl", b"", "empty.stl: empty"),
+        ("lines.obj", b"v 0 0 0\nv 1 0 0\nl 1 2\n", "not a mesh"),
+        ("model.ply", b"ply\n", "unknown mesh format"),
+    ];
+    for (name, bytes, want) in cases {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        let out = wireart(&["info", p.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(1), "{name}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(want) && err.contains(name), "{name}: {err}");
+        assert!(out.stdout.is_empty());
+    }
+    let out = wireart(&["info", dir.path().join("missing.obj").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.obj: no such file"));
+}
