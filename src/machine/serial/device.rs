@@ -535,11 +535,11 @@ impl<E: LineExecutor> Device<E> {
             return;
         }
         // GRBL's protocol loop.
-        if line.len() > grbl::MAX_LINE {
+        let norm = grbl::normalise(&line);
+        if norm.len() > grbl::MAX_LINE {
             self.say(s, now, "error:11");
             return;
         }
-        let norm = grbl::normalise(&line);
         if norm.is_empty() {
             self.say(s, now, "ok");
             return;

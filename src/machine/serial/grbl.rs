@@ -17,8 +17,8 @@ use std::collections::VecDeque;
 pub const RX_BUFFER_SIZE: usize = 128;
 /// Bytes the host may have in flight: a ring buffer of `RX_BUFFER_SIZE` holds one less.
 pub const WINDOW: usize = RX_BUFFER_SIZE - 1;
-/// Longest line GRBL's protocol loop accepts, characters without the newline
-/// (`LINE_BUFFER_SIZE 80` including the terminator); longer lines answer `error:11`.
+/// Longest line GRBL's protocol loop accepts, counted after [`normalise`] (blanks and comments are
+/// not stored): `LINE_BUFFER_SIZE 80` including the terminator; longer lines answer `error:11`.
 pub const MAX_LINE: usize = 79;
 /// The welcome banner GRBL 1.1h prints after every reset (power-up, DTR, Ctrl-X).
 pub const BANNER: &str = "Grbl 1.1h ['$' for help]";

@@ -90,11 +90,12 @@ pub fn job_items(
             }
             match protocol {
                 Protocol::Grbl => {
-                    if cmd.len() > grbl::MAX_LINE {
+                    let stored = grbl::normalise(&cmd).len();
+                    if stored > grbl::MAX_LINE {
                         return Err(SerialError::Program(format!(
-                            "{}: {} characters, GRBL accepts at most {}",
+                            "{}: {} characters without blanks, GRBL accepts at most {}",
                             where_(),
-                            cmd.len(),
+                            stored,
                             grbl::MAX_LINE
                         )));
                     }

@@ -62,6 +62,17 @@ impl fmt::Display for Protocol {
     }
 }
 
+impl From<crate::machine::profile::Protocol> for Protocol {
+    fn from(p: crate::machine::profile::Protocol) -> Protocol {
+        use crate::machine::profile::Protocol as P;
+        match p {
+            P::Grbl => Protocol::Grbl,
+            P::Marlin => Protocol::Marlin,
+            P::Ack => Protocol::Ack,
+        }
+    }
+}
+
 /// A byte link to a machine: a serial port, or one end of a pseudo-terminal pair.
 ///
 /// `read` returns `ErrorKind::TimedOut` when nothing arrived within the port's timeout and
