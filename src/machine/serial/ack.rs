@@ -33,7 +33,10 @@ mod tests {
     fn replies_are_classified() {
         assert_eq!(parse_reply("ok\r"), Reply::Ok);
         assert_eq!(parse_reply("OK"), Reply::Ok);
-        assert!(matches!(parse_reply("error: bend over limit"), Reply::Error(_)));
+        assert!(matches!(
+            parse_reply("error: bend over limit"),
+            Reply::Error(_)
+        ));
         assert!(matches!(parse_reply("!! jam"), Reply::Error(_)));
         assert!(matches!(parse_reply("hello"), Reply::Other(_)));
     }

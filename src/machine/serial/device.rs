@@ -37,7 +37,8 @@ use std::time::{Duration, Instant};
 pub struct Faults {
     /// Do not acknowledge the N-th accepted line (1-based; it is still executed).
     pub drop_ack: Option<usize>,
-    /// Probability that a received byte has one bit flipped.
+    /// Probability that a received byte has one bit flipped. (Marlin's XOR checksum misses two
+    /// flips of the same bit within one line, as on a real link.)
     pub corrupt: f64,
     /// Close the link after acknowledging N lines (once).
     pub disconnect_after: Option<usize>,
@@ -147,6 +148,15 @@ pub struct Device<E: LineExecutor> {
     pub stats: DeviceStats,
     accepted: usize,
     disconnect_fired: bool,
+}
+
+/// The reply to a command Marlin answers itself, without moving the machine.
+fn marlin_internal(cmd: &str) -> Option<&'static str> {
+    match cmd.split_whitespace().next()?.to_ascii_uppercase().as_str() {
+        "M110" | "M108" => Some("ok"),
+        "M105" => Some("ok T:0.0 /0.0"),
+        _ => None,
+    }
 }
 
 /// A command taken from the receive buffer, being processed.
@@ -327,7 +337,11 @@ impl<E: LineExecutor> Device<E> {
                 self.say(
                     s,
                     now,
-                    &format!("echo:BUFSIZE {} RX_BUFFER_SIZE {}", marlin::BUFSIZE, marlin::RX_BUFFER_SIZE),
+                    &format!(
+                        "echo:BUFSIZE {} RX_BUFFER_SIZE {}",
+                        marlin::BUFSIZE,
+                        marlin::RX_BUFFER_SIZE
+                    ),
                 );
             }
             Protocol::Ack => {}
@@ -359,7 +373,8 @@ impl<E: LineExecutor> Device<E> {
             }
             s.incoming.pop_front();
             let mut b = b;
-            if self.opts.faults.corrupt > 0.0 && self.rng.random::<f64>() < self.opts.faults.corrupt {
+            if self.opts.faults.corrupt > 0.0 && self.rng.random::<f64>() < self.opts.faults.corrupt
+            {
                 b ^= 1 << self.rng.random_range(0..7u32);
                 self.stats.corrupted += 1;
             }
@@ -445,8 +460,13 @@ impl<E: LineExecutor> Device<E> {
     }
 
     fn start_job(&mut self, s: &mut Session, now: Instant, cmd: String) {
+        let internal = self.opts.protocol == Protocol::Marlin && marlin_internal(&cmd).is_some();
         s.job = Some(Job {
-            done_at: now + self.opts.process,
+            done_at: if internal {
+                now
+            } else {
+                now + self.opts.process
+            },
             cmd,
             started: now,
             next_keepalive: now + self.opts.keepalive,
@@ -620,6 +640,11 @@ impl<E: LineExecutor> Device<E> {
                     return;
                 }
                 self.ack(s, now);
+            } else if let Some(reply) = marlin_internal(&job.cmd) {
+                // Handled by the firmware itself, not by the machine: line-number reset,
+                // temperature report (hosts' probe), user-continue (its effect already came
+                // through the emergency parser).
+                self.say(s, now, reply);
             } else {
                 self.stats.busy += now - job.started;
                 match self.execute(&job.cmd) {

@@ -210,7 +210,9 @@ mod tests {
             parse_reply("[MSG:Caution: Unlocked]"),
             Reply::Msg("MSG:Caution: Unlocked".into())
         );
-        assert!(matches!(parse_reply("<Idle|MPos:0.000,0.000,0.000|FS:0,0>"), Reply::Status(s) if s.starts_with("Idle")));
+        assert!(
+            matches!(parse_reply("<Idle|MPos:0.000,0.000,0.000|FS:0,0>"), Reply::Status(s) if s.starts_with("Idle"))
+        );
         assert!(matches!(parse_reply(BANNER), Reply::Banner(_)));
     }
 

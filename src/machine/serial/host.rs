@@ -136,7 +136,7 @@ pub fn job_items(
                 cmd,
                 step: l.step,
                 steps,
-                wire: (prog.wire.max(p + 1).min(usize::MAX), prog.wire_count.max(count)),
+                wire: (p + 1, count),
             });
         }
     }
@@ -247,7 +247,9 @@ impl Link<'_> {
         if let Some(l) = self.lines.pop_front() {
             return Ok(Some(l));
         }
-        let _ = self.port.set_read_timeout(wait.max(Duration::from_millis(1)));
+        let _ = self
+            .port
+            .set_read_timeout(wait.max(Duration::from_millis(1)));
         let mut buf = [0u8; 512];
         match self.port.read(&mut buf) {
             Ok(0) => {}
@@ -287,6 +289,20 @@ pub fn stream(
     op: &mut dyn Operator,
 ) -> Result<Summary, SerialError> {
     let t0 = Instant::now();
+    // Comment-only lines are not sent: each rides on the command line before it.
+    let mut cmds: Vec<usize> = Vec::new();
+    let mut lead: Vec<usize> = Vec::new();
+    let mut trailing: std::collections::HashMap<usize, Vec<usize>> = Default::default();
+    for &i in order {
+        if !items[i].cmd.is_empty() {
+            cmds.push(i);
+        } else if let Some(&prev) = cmds.last() {
+            trailing.entry(prev).or_default().push(i);
+        } else {
+            lead.push(i);
+        }
+    }
+    let order = &cmds[..];
     let mut s = Streamer {
         link: Link {
             port,
@@ -297,7 +313,12 @@ pub fn stream(
         items,
         opts,
         last_acked: None,
+        trailing,
     };
+    for &i in &lead {
+        s.link.sum.acked += 1;
+        op.acked(i, &items[i])?;
+    }
     let r = match opts.protocol {
         Protocol::Grbl => s.grbl(order, op),
         Protocol::Marlin => s.marlin(order, op),
@@ -313,6 +334,7 @@ struct Streamer<'a, 'p> {
     items: &'a [Item],
     opts: &'a HostOptions,
     last_acked: Option<usize>,
+    trailing: std::collections::HashMap<usize, Vec<usize>>,
 }
 
 impl Streamer<'_, '_> {
@@ -323,10 +345,19 @@ impl Streamer<'_, '_> {
         }
     }
 
+    /// Record an acknowledged line, then the comment-only lines that follow it (never sent,
+    /// acknowledged in order with the line before them).
     fn ack_item(&mut self, idx: usize, op: &mut dyn Operator) -> Result<(), SerialError> {
         self.last_acked = Some(idx);
         self.link.sum.acked += 1;
-        op.acked(idx, &self.items[idx])
+        op.acked(idx, &self.items[idx])?;
+        if let Some(trail) = self.trailing.get(&idx) {
+            for &c in trail {
+                self.link.sum.acked += 1;
+                op.acked(c, &self.items[c])?;
+            }
+        }
+        Ok(())
     }
 
     fn send_line(&mut self, text: &str, op: &mut dyn Operator) -> Result<(), SerialError> {
@@ -342,7 +373,11 @@ impl Streamer<'_, '_> {
         self.link.write(&[b], &last)
     }
 
-    fn read(&mut self, wait: Duration, op: &mut dyn Operator) -> Result<Option<String>, SerialError> {
+    fn read(
+        &mut self,
+        wait: Duration,
+        op: &mut dyn Operator,
+    ) -> Result<Option<String>, SerialError> {
         let last = self.last();
         let l = self.link.line(wait, &last)?;
         if let Some(l) = &l {
@@ -362,8 +397,8 @@ impl Streamer<'_, '_> {
         Ok(())
     }
 
-    /// Skip comment-only items and handle program changes before sending `order[pos]`.
-    /// Returns false when the operator stopped at a wire change.
+    /// Handle a program change before sending `order[pos]` (waits until idle). Returns
+    /// `None` when not idle yet, `Some(false)` when the operator stopped at the wire change.
     fn before_send(
         &mut self,
         order: &[usize],
@@ -372,9 +407,8 @@ impl Streamer<'_, '_> {
         idle: bool,
         op: &mut dyn Operator,
     ) -> Result<Option<bool>, SerialError> {
-        while *pos < order.len() {
-            let idx = order[*pos];
-            let it = &self.items[idx];
+        if *pos < order.len() {
+            let it = &self.items[order[*pos]];
             if prev_prog.is_some_and(|p| p != it.prog) {
                 if !idle {
                     return Ok(None);
@@ -384,12 +418,6 @@ impl Streamer<'_, '_> {
                 }
             }
             *prev_prog = Some(it.prog);
-            if it.cmd.is_empty() {
-                self.ack_item(idx, op)?;
-                *pos += 1;
-                continue;
-            }
-            return Ok(Some(true));
         }
         Ok(Some(true))
     }
@@ -671,11 +699,12 @@ impl Streamer<'_, '_> {
                 });
             }
             self.send_line(&marlin::frame(0, "M110 N0"), op)?;
-            let t = Instant::now();
+            let mut t = Instant::now();
             let mut resend = false;
             loop {
                 match self.read(SLICE, op)? {
                     Some(l) => match marlin::parse_reply(&l) {
+                        marlin::Reply::Busy(_) => t = Instant::now(),
                         marlin::Reply::Ok if !resend => break 'handshake,
                         marlin::Reply::Ok => continue 'handshake,
                         marlin::Reply::Resend(_) => resend = true,
@@ -773,9 +802,7 @@ impl Streamer<'_, '_> {
                                     if inflight.iter().any(|(_, t)| *t == Tag::Item(idx)) {
                                         paused = true;
                                         if !op.pause(&self.items[idx]) {
-                                            return Err(SerialError::Stopped {
-                                                last: self.last(),
-                                            });
+                                            return Err(SerialError::Stopped { last: self.last() });
                                         }
                                         let text = marlin::frame(next_n, "M108");
                                         history.push((text.clone(), Tag::Host));
@@ -793,7 +820,8 @@ impl Streamer<'_, '_> {
                                     _ => None,
                                 });
                                 return Err(SerialError::Machine {
-                                    at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
+                                    at: at
+                                        .map_or_else(|| self.last(), |i| self.items[i].describe()),
                                     reply: format!("Error:{text}"),
                                 });
                             }
@@ -805,7 +833,9 @@ impl Streamer<'_, '_> {
                             });
                             return Err(SerialError::Machine {
                                 at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                reply: format!("{text} (the profile's dialect does not match this firmware)"),
+                                reply: format!(
+                                    "{text} (the profile's dialect does not match this firmware)"
+                                ),
                             });
                         }
                         marlin::Reply::Start => {

@@ -217,8 +217,14 @@ pub struct ResumePlan {
     pub preamble: Vec<usize>,
 }
 
-/// Plan a resume after `last` (the highest acknowledged item), as described in the module docs.
-pub fn resume_plan(items: &[Item], last: Option<usize>) -> ResumePlan {
+/// Plan a resume from the acknowledged items, as described in the module docs: after the last
+/// acknowledged command line (comment-only lines do not count).
+pub fn resume_plan(items: &[Item], acked: &[usize]) -> ResumePlan {
+    let last = acked
+        .iter()
+        .copied()
+        .filter(|&i| i < items.len() && !items[i].cmd.is_empty())
+        .max();
     let Some(last) = last else {
         return ResumePlan {
             order: (0..items.len()).collect(),
@@ -292,21 +298,21 @@ mod tests {
 
     fn job() -> Vec<Item> {
         items(&[
-            (None, "G21"),      // 0
-            (None, "G91"),      // 1
+            (None, "G21"),       // 0
+            (None, "G91"),       // 1
             (Some(1), "G1 X10"), // 2 feed
             (Some(1), "G1 Y90"), // 3 rotate
             (Some(1), "G1 Z45"), // 4 bend
             (Some(2), "G1 X10"), // 5
             (Some(2), "G1 Z30"), // 6
-            (None, "M0"),       // 7 cut
+            (None, "M0"),        // 7 cut
         ])
     }
 
     #[test]
     fn resume_after_a_finished_step_starts_the_next_with_the_setup_again() {
         let it = job();
-        let p = resume_plan(&it, Some(4));
+        let p = resume_plan(&it, &[0, 1, 2, 3, 4]);
         assert_eq!(p.start, 5);
         assert_eq!(p.preamble, vec![0, 1]);
         assert_eq!(p.order, vec![0, 1, 5, 6, 7]);
@@ -317,7 +323,7 @@ mod tests {
     fn resume_inside_a_step_moves_to_the_next_boundary() {
         let it = job();
         // The feed of step 1 was acknowledged; rotating and bending it from the middle is refused.
-        let p = resume_plan(&it, Some(2));
+        let p = resume_plan(&it, &[0, 1, 2]);
         assert_eq!(p.start, 5);
         assert_eq!(p.skipped, vec![3, 4]);
     }
@@ -325,12 +331,12 @@ mod tests {
     #[test]
     fn resume_in_the_setup_continues_there_and_nothing_left_is_empty() {
         let it = job();
-        let p = resume_plan(&it, Some(0));
+        let p = resume_plan(&it, &[0]);
         assert_eq!(p.order, vec![1, 2, 3, 4, 5, 6, 7]);
         assert!(p.preamble.is_empty());
-        let p = resume_plan(&it, Some(7));
+        let p = resume_plan(&it, &[7]);
         assert!(p.order.is_empty());
-        assert_eq!(resume_plan(&it, None).order.len(), 8);
+        assert_eq!(resume_plan(&it, &[]).order.len(), 8);
     }
 
     #[test]
@@ -348,7 +354,10 @@ mod tests {
         j.ack(0, &it[0]).unwrap();
         j.ack(1, &it[1]).unwrap();
         drop(j);
-        assert!(Journal::create(&path, &h, false).is_err(), "no overwrite without force");
+        assert!(
+            Journal::create(&path, &h, false).is_err(),
+            "no overwrite without force"
+        );
         let mut f = OpenOptions::new().append(true).open(&path).unwrap();
         f.write_all(b"{\"ack\":2,\"p\"").unwrap();
         let l = load(&path).unwrap();

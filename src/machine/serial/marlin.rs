@@ -89,7 +89,10 @@ pub fn parse_reply(line: &str) -> Reply {
     if body.starts_with("Unknown command") {
         return Reply::Unknown(body.to_string());
     }
-    if let Some(e) = t.strip_prefix("Error:").or_else(|| t.strip_prefix("Error: ")) {
+    if let Some(e) = t
+        .strip_prefix("Error:")
+        .or_else(|| t.strip_prefix("Error: "))
+    {
         let recoverable = [
             "checksum mismatch",
             "Line Number is not Last Line Number+1",
@@ -178,10 +181,7 @@ impl LineChecker {
             };
             let want: Option<u8> = command[star + 1..].trim().parse().ok();
             if want != Some(checksum(&bytes[..star])) {
-                return Accept::Reject(format!(
-                    "checksum mismatch, Last Line: {}",
-                    self.last_n
-                ));
+                return Accept::Reject(format!("checksum mismatch, Last Line: {}", self.last_n));
             }
             self.last_n = n;
             // The command starts after the number and the blank.
@@ -206,7 +206,8 @@ impl LineChecker {
 pub fn is_m108(line: &str) -> bool {
     let t = line.trim().to_ascii_uppercase();
     let t = if let Some(rest) = t.strip_prefix('N') {
-        rest.trim_start_matches(|c: char| c.is_ascii_digit()).trim_start()
+        rest.trim_start_matches(|c: char| c.is_ascii_digit())
+            .trim_start()
     } else {
         t.as_str()
     };
@@ -236,7 +237,9 @@ mod tests {
                 cmd: "G1 X1".into()
             }
         );
-        assert!(matches!(k.accept(&frame(3, "G1 X3")), Accept::Reject(m) if m.starts_with("Line Number") && m.ends_with(": 1")));
+        assert!(
+            matches!(k.accept(&frame(3, "G1 X3")), Accept::Reject(m) if m.starts_with("Line Number") && m.ends_with(": 1"))
+        );
         // A repeat of the last line is silent.
         assert_eq!(k.accept(&frame(1, "G1 X1")), Accept::Duplicate);
         assert_eq!(k.last_n, 1);
@@ -250,7 +253,9 @@ mod tests {
         let bad = String::from_utf8(bad).unwrap();
         assert!(matches!(k.accept(&bad), Accept::Reject(m) if m.starts_with("checksum mismatch")));
         assert!(matches!(k.accept("N1 G1 X1"), Accept::Reject(m) if m.starts_with("No Checksum")));
-        assert!(matches!(k.accept("G1 X1*12"), Accept::Reject(m) if m.starts_with("No Line Number")));
+        assert!(
+            matches!(k.accept("G1 X1*12"), Accept::Reject(m) if m.starts_with("No Line Number"))
+        );
         assert_eq!(k.last_n, 0);
         // Unnumbered lines are accepted as they are.
         assert!(matches!(k.accept("M105"), Accept::Command { n: None, .. }));
@@ -278,11 +283,17 @@ mod tests {
         );
         assert!(matches!(
             parse_reply("Error:checksum mismatch, Last Line: 3"),
-            Reply::Error { recoverable: true, .. }
+            Reply::Error {
+                recoverable: true,
+                ..
+            }
         ));
         assert!(matches!(
             parse_reply("Error:Printer halted. kill() called!"),
-            Reply::Error { recoverable: false, .. }
+            Reply::Error {
+                recoverable: false,
+                ..
+            }
         ));
         assert!(matches!(
             parse_reply("echo:Unknown command: \"G999\""),

@@ -106,7 +106,10 @@ mod tests {
         let link = dir.path().join("bender");
         make_link(&link, Path::new("/dev/null")).unwrap();
         make_link(&link, Path::new("/dev/zero")).unwrap();
-        assert_eq!(std::fs::read_link(&link).unwrap(), PathBuf::from("/dev/zero"));
+        assert_eq!(
+            std::fs::read_link(&link).unwrap(),
+            PathBuf::from("/dev/zero")
+        );
         let file = dir.path().join("plain");
         std::fs::write(&file, "x").unwrap();
         assert!(make_link(&file, Path::new("/dev/null")).is_err());
