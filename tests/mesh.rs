@@ -219,3 +219,23 @@ fn cube_volume_and_a_hole() {
     assert_eq!(t.components[0].genus, None);
     assert_eq!(t.components[0].euler, 1);
 }
+
+#[test]
+fn cube_samples_cover_each_side_equally() {
+    let l = load(&model("cube.obj")).unwrap();
+    let s = wireart::mesh::sample_surface(&l.mesh, 12_000, 42);
+    let mut per_side = [0usize; 6];
+    for x in &s {
+        // The side is the axis where the point sits at ±1; the normal must agree.
+        let k = (0..3)
+            .find(|&k| (x.point[k].abs() - 1.0).abs() < 1e-12)
+            .unwrap();
+        assert!((x.normal[k] - x.point[k].signum()).abs() < 1e-12);
+        per_side[2 * k + usize::from(x.point[k] > 0.0)] += 1;
+    }
+    // 2,000 expected per side; the binomial standard deviation is about 41.
+    for c in per_side {
+        assert!((c as i64 - 2000).abs() < 200, "{per_side:?}");
+    }
+    assert_eq!(s, wireart::mesh::sample_surface(&l.mesh, 12_000, 42));
+}

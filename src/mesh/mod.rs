@@ -2,9 +2,11 @@
 //! surface sampling.
 
 pub mod load;
+pub mod sample;
 pub mod topology;
 
 pub use load::{load, load_bytes, Loaded, MeshError, MeshFormat};
+pub use sample::{face_normals, sample_surface, vertex_normals, AreaSampler, SurfaceSample};
 pub use topology::{BoundaryLoop, Component, Topology};
 
 use crate::geom::{Aabb, Point3, Vec3};
