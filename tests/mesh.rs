@@ -239,3 +239,30 @@ fn cube_samples_cover_each_side_equally() {
     }
     assert_eq!(s, wireart::mesh::sample_surface(&l.mesh, 12_000, 42));
 }
+
+#[test]
+fn obj_vertices_keep_file_order() {
+    let path = model("spot.obj");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file: Vec<[f64; 3]> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let n: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            [n[0], n[1], n[2]]
+        })
+        .collect();
+    let first_face: Vec<usize> = text
+        .lines()
+        .find_map(|l| l.strip_prefix("f "))
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse::<usize>().unwrap() - 1)
+        .collect();
+    let l = load(&path).unwrap();
+    assert_eq!(l.mesh.vertices.len(), file.len());
+    for (v, p) in l.mesh.vertices.iter().zip(&file) {
+        assert_eq!([v.x, v.y, v.z], *p);
+    }
+    assert_eq!(l.mesh.triangles[0].to_vec(), first_face);
+}

@@ -17,7 +17,8 @@
 //!    out), counts what it saw and checks every face index against the vertex count, so an
 //!    out-of-range index is reported with its line number. tobj then parses positions and
 //!    triangulates polygons (a fan from the first corner). When tobj fails, a second scan finds
-//!    the offending line.
+//!    the offending line. tobj numbers vertices in order of first use; they are put back in
+//!    file order (checked against the pre-scan's own fan triangulation, corner by corner).
 //! 3. STL: binary when the size is exactly `84 + 50 n`; ASCII when the text starts with `solid`
 //!    and has a `facet`. Triangle corners are welded by exact position (`-0.0` equals `0.0`).
 //! 4. Validate: every used coordinate finite.
@@ -231,7 +232,7 @@ pub fn load_bytes(bytes: &[u8], name: &str, format: MeshFormat) -> Result<Loaded
         triangles_read,
         degenerate_dropped: cleaned.degenerate,
         duplicate_faces_dropped: cleaned.duplicates,
-        unreferenced_vertices: raw.unreferenced + cleaned.unreferenced,
+        unreferenced_vertices: cleaned.unreferenced,
         welded_corners: raw.welded,
     })
 }
@@ -240,8 +241,6 @@ pub fn load_bytes(bytes: &[u8], name: &str, format: MeshFormat) -> Result<Loaded
 struct Raw {
     vertices: Vec<Point3>,
     triangles: Vec<[usize; 3]>,
-    /// Vertices in the file that no face refers to (already left out of `vertices`).
-    unreferenced: usize,
     /// STL corners welded onto an earlier vertex.
     welded: usize,
 }
@@ -262,6 +261,8 @@ struct ObjScan {
     polylines: usize,
     /// First line with a keyword that is not OBJ geometry, and the keyword.
     first_unknown: Option<(usize, String)>,
+    /// Corners of the fan-triangulated faces as 0-based file vertex indices, 3 a triangle.
+    corners: Vec<usize>,
 }
 
 /// Keywords of OBJ lines that carry no triangle geometry; the pre-scan skips them.
@@ -310,7 +311,9 @@ fn scan_obj(text: &str, name: &str) -> Result<ObjScan, MeshError> {
         faces: 0,
         polylines: 0,
         first_unknown: None,
+        corners: Vec::new(),
     };
+    let mut face: Vec<usize> = Vec::new();
     // Faces with a positive index beyond the vertices seen so far (a forward reference, legal
     // in tobj); checked against the final count at the end: (line, largest index).
     let mut forward: Vec<(usize, i64)> = Vec::new();
@@ -326,10 +329,9 @@ fn scan_obj(text: &str, name: &str) -> Result<ObjScan, MeshError> {
             }
             "f" => {
                 scan.faces += 1;
-                let mut corners = 0usize;
                 let mut largest = 0i64;
+                face.clear();
                 for w in words {
-                    corners += 1;
                     let v = w.split('/').next().unwrap_or("");
                     let index: i64 = v.parse().map_err(|_| MeshError::Parse {
                         file: name.to_string(),
@@ -350,7 +352,13 @@ fn scan_obj(text: &str, name: &str) -> Result<ObjScan, MeshError> {
                         return Err(out_of_range(scan.vertices));
                     }
                     largest = largest.max(index);
+                    face.push(if index > 0 {
+                        index as usize - 1
+                    } else {
+                        scan.vertices - index.unsigned_abs() as usize
+                    });
                 }
+                let corners = face.len();
                 if corners < 3 {
                     return Err(MeshError::Parse {
                         file: name.to_string(),
@@ -363,6 +371,10 @@ fn scan_obj(text: &str, name: &str) -> Result<ObjScan, MeshError> {
                 }
                 if largest > scan.vertices as i64 {
                     forward.push((lineno, largest));
+                }
+                // Fan from the first corner, as tobj triangulates.
+                for k in 1..corners - 1 {
+                    scan.corners.extend([face[0], face[k], face[k + 1]]);
                 }
                 scan.filtered.push_str(line);
                 scan.filtered.push('\n');
@@ -429,13 +441,10 @@ fn find_bad_obj_vertex(text: &str, name: &str) -> Option<MeshError> {
 
 /// Parse an OBJ file (steps 2 and 4).
 fn parse_obj(bytes: &[u8], name: &str) -> Result<Raw, MeshError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| MeshError::NotAMesh {
-        file: name.to_string(),
-        why: format!(
-            "not a text OBJ file (invalid UTF-8 at byte {})",
-            e.valid_up_to()
-        ),
-    })?;
+    // Invalid UTF-8 (say, Latin-1 in a comment) only matters on `v`/`f` lines, which are
+    // ASCII; binary data ends up as a file with no `v` or `f` lines.
+    let text = String::from_utf8_lossy(bytes);
+    let text = text.as_ref();
     let scan = scan_obj(text, name)?;
     if scan.faces == 0 {
         let (what, empty) = if scan.polylines > 0 {
@@ -452,8 +461,13 @@ fn parse_obj(bytes: &[u8], name: &str) -> Result<Raw, MeshError> {
                 false,
             )
         } else if let Some((line, key)) = &scan.first_unknown {
+            let hint = if key == "solid" {
+                " (an STL file? give it the .stl extension)"
+            } else {
+                ""
+            };
             (
-                format!("no `v` or `f` lines; line {line} starts with `{key}`"),
+                format!("no `v` or `f` lines; line {line} starts with `{key}`{hint}"),
                 false,
             )
         } else {
@@ -487,25 +501,19 @@ fn parse_obj(bytes: &[u8], name: &str) -> Result<Raw, MeshError> {
         })
     })?;
     // The filtered text has no `o`/`g`/`usemtl` lines, so there is one model; merge any others.
-    let mut vertices = Vec::new();
-    let mut triangles = Vec::new();
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
     for m in &models {
-        let base = vertices.len();
-        vertices.extend(
+        let base = positions.len();
+        positions.extend(
             m.mesh
                 .positions
                 .chunks_exact(3)
                 .map(|p| Point3::new(p[0], p[1], p[2])),
         );
-        triangles.extend(m.mesh.indices.chunks_exact(3).map(|t| {
-            [
-                base + t[0] as usize,
-                base + t[1] as usize,
-                base + t[2] as usize,
-            ]
-        }));
+        indices.extend(m.mesh.indices.iter().map(|&i| base + i as usize));
     }
-    if !vertices.iter().all(is_finite) {
+    if !positions.iter().all(is_finite) {
         return Err(
             find_bad_obj_vertex(text, name).unwrap_or_else(|| MeshError::NotAMesh {
                 file: name.to_string(),
@@ -513,14 +521,54 @@ fn parse_obj(bytes: &[u8], name: &str) -> Result<Raw, MeshError> {
             }),
         );
     }
-    // tobj keeps only the vertices faces use (in order of first use).
-    let unreferenced = scan.vertices.saturating_sub(vertices.len());
+    // tobj renumbers vertices in order of first use. Put them back at their file indices,
+    // after checking that tobj's triangles are the pre-scan's up to a consistent renaming.
+    let file_index = file_indices(&indices, &scan.corners, positions.len(), scan.vertices)
+        .ok_or_else(|| MeshError::Obj {
+            file: name.to_string(),
+            msg: "tobj's faces disagree with the file's face lines".to_string(),
+        })?;
+    // Vertices no face uses keep a placeholder; cleaning drops and counts them.
+    let mut vertices = vec![Point3::origin(); scan.vertices];
+    for (k, p) in positions.into_iter().enumerate() {
+        vertices[file_index[k]] = p;
+    }
+    let triangles = scan
+        .corners
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]])
+        .collect();
     Ok(Raw {
         vertices,
         triangles,
-        unreferenced,
         welded: 0,
     })
+}
+
+/// For each tobj vertex, its file vertex index: `None` unless tobj's corner list maps onto the
+/// pre-scan's by one consistent renaming.
+fn file_indices(
+    tobj: &[usize],
+    scanned: &[usize],
+    n_tobj: usize,
+    n_file: usize,
+) -> Option<Vec<usize>> {
+    if tobj.len() != scanned.len() {
+        return None;
+    }
+    let mut of = vec![usize::MAX; n_tobj];
+    let mut taken = vec![false; n_file];
+    for (&k, &f) in tobj.iter().zip(scanned) {
+        if *of.get(k)? == usize::MAX {
+            if std::mem::replace(taken.get_mut(f)?, true) {
+                return None;
+            }
+            of[k] = f;
+        } else if of[k] != f {
+            return None;
+        }
+    }
+    of.iter().all(|&f| f != usize::MAX).then_some(of)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -623,7 +671,6 @@ impl Welder {
         Raw {
             vertices: self.vertices,
             triangles,
-            unreferenced: 0,
             welded: self.welded,
         }
     }
@@ -851,9 +898,10 @@ mod tests {
         let l = obj(TET).unwrap();
         assert_eq!(l.mesh.vertices.len(), 4);
         assert_eq!(l.mesh.triangles.len(), 4);
-        assert_eq!(l.mesh.triangles[0], [0, 1, 2]);
-        // Vertices come in order of first use: f 1 3 2 puts file vertex 3 second.
-        assert_eq!(l.mesh.vertices[1], Point3::new(0.0, 1.0, 0.0));
+        // Vertices keep the file's order and triangles its indices (0-based).
+        assert_eq!(l.mesh.triangles[0], [0, 2, 1]);
+        assert_eq!(l.mesh.vertices[1], Point3::new(1.0, 0.0, 0.0));
+        assert_eq!(l.mesh.vertices[3], Point3::new(0.0, 0.0, 1.0));
         assert_eq!(
             (
                 l.degenerate_dropped,
@@ -862,6 +910,31 @@ mod tests {
             ),
             (0, 0, 0)
         );
+    }
+
+    #[test]
+    fn file_indices_need_one_consistent_renaming() {
+        // tobj corners [0 1 2 0 2 3] against file corners [5 7 6 5 6 4].
+        assert_eq!(
+            file_indices(&[0, 1, 2, 0, 2, 3], &[5, 7, 6, 5, 6, 4], 4, 8),
+            Some(vec![5, 7, 6, 4])
+        );
+        // One tobj vertex mapped to two file vertices, or two onto one: rejected.
+        assert_eq!(file_indices(&[0, 1, 2, 0], &[5, 7, 6, 4], 3, 8), None);
+        assert_eq!(file_indices(&[0, 1, 2, 3], &[5, 7, 6, 5], 4, 8), None);
+        assert_eq!(file_indices(&[0, 1, 2], &[5, 7], 3, 8), None);
+    }
+
+    #[test]
+    fn obj_latin1_comment_and_stl_hint() {
+        // 0xe9 is Latin-1 "é", invalid as UTF-8.
+        let mut bytes = b"# caf\xe9 model\n".to_vec();
+        assert!(std::str::from_utf8(&bytes).is_err());
+        bytes.extend(TET.as_bytes());
+        let l = load_bytes(&bytes, "l.obj", MeshFormat::Obj).unwrap();
+        assert_eq!(l.mesh.triangles.len(), 4);
+        let e = obj("solid x\nfacet normal 0 0 1\n").unwrap_err();
+        assert!(e.to_string().contains(".stl"), "{e}");
     }
 
     #[test]
