@@ -1150,6 +1150,49 @@ mod tests {
     }
 
     #[test]
+    fn every_truncation_is_an_error_or_a_mesh_never_a_panic() {
+        let mut quads = String::from(TET);
+        quads.push_str("v 0 0 2\nf 1 2 5 4\n");
+        let ascii = stl_ascii(&TET_TRIS);
+        let binary = stl_binary(&TET_TRIS);
+        for cut in 0..=quads.len() {
+            if let Ok(l) = obj(&quads[..cut]) {
+                assert!(!l.mesh.triangles.is_empty());
+                assert!(l
+                    .mesh
+                    .triangles
+                    .iter()
+                    .flatten()
+                    .all(|&v| v < l.mesh.vertices.len()));
+            }
+        }
+        for cut in 0..=ascii.len() {
+            let r = load_bytes(&ascii.as_bytes()[..cut], "a.stl", MeshFormat::Stl);
+            if let Ok(l) = r {
+                assert!(l.mesh.triangles.len() <= 4);
+            }
+        }
+        for cut in 0..binary.len() {
+            // Every cut of a binary STL breaks the size rule.
+            assert!(load_bytes(&binary[..cut], "b.stl", MeshFormat::Stl).is_err());
+        }
+        // Byte noise from a fixed generator.
+        let mut x: u64 = 0x9e3779b97f4a7c15;
+        for len in 0..300 {
+            let noise: Vec<u8> = (0..len)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    (x >> 56) as u8
+                })
+                .collect();
+            let _ = load_bytes(&noise, "n.obj", MeshFormat::Obj);
+            let _ = load_bytes(&noise, "n.stl", MeshFormat::Stl);
+        }
+    }
+
+    #[test]
     fn missing_file_and_unknown_extension() {
         let dir = tempfile::tempdir().unwrap();
         let e = load(&dir.path().join("nope.obj")).unwrap_err();

@@ -505,7 +505,8 @@ impl Topology {
                             if !self.is_boundary_edge(e) {
                                 continue;
                             }
-                            if e == start && edges.len() > 1 {
+                            // The start edge closes the loop only from the start vertex.
+                            if e == start && v == vertices[0] {
                                 closes = true;
                             }
                             if used[e] {
@@ -900,6 +901,58 @@ mod tests {
         assert!(!c.orientable);
         assert_eq!(c.boundary_loops, 1, "a Möbius strip has one boundary loop");
         assert_eq!(c.euler, 0);
+    }
+
+    #[test]
+    fn random_soups_keep_the_invariants() {
+        // Triangles on few vertices, with repeated indices and non-manifold edges.
+        let mut x: u64 = 12345;
+        let mut next = |n: usize| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % n as u64) as usize
+        };
+        for round in 0..200 {
+            let nv = 3 + round % 9;
+            let nf = 1 + next(25);
+            let v: Vec<[f64; 3]> = (0..nv)
+                .map(|i| [i as f64, (i * i % 7) as f64, 0.0])
+                .collect();
+            let t: Vec<[usize; 3]> = (0..nf).map(|_| [next(nv), next(nv), next(nv)]).collect();
+            let topo = Topology::new(&mesh(&v, &t));
+            // Each triangle has three edge slots and each edge lists its faces.
+            let slots: usize = (0..topo.edges.len())
+                .map(|e| topo.edge_faces(e).len())
+                .sum();
+            assert_eq!(slots, 3 * nf);
+            // Components partition the faces.
+            let mut faces: Vec<usize> = topo
+                .components
+                .iter()
+                .flat_map(|c| c.faces.clone())
+                .collect();
+            faces.sort();
+            assert_eq!(faces, (0..nf).collect::<Vec<_>>());
+            // Every boundary edge lies in exactly one loop.
+            let mut b: Vec<usize> = topo
+                .boundary_loops
+                .iter()
+                .flat_map(|l| l.edges.clone())
+                .collect();
+            b.sort();
+            assert_eq!(b, topo.boundary_edges);
+            for l in &topo.boundary_loops {
+                let n = l.edges.len();
+                assert_eq!(l.vertices.len(), if l.closed { n } else { n + 1 });
+                for (i, &e) in l.edges.iter().enumerate() {
+                    let (a, b) = (l.vertices[i], l.vertices[(i + 1) % l.vertices.len()]);
+                    assert_eq!(topo.edges[e], [a.min(b), a.max(b)], "round {round}");
+                }
+            }
+            let parts: usize = topo.parts.iter().map(|p| p.len()).sum();
+            assert_eq!(parts, topo.components.len());
+        }
     }
 
     #[test]
