@@ -18,7 +18,7 @@ pub struct Args {
     /// Output image: .svg or .png.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Draw this model's silhouette (OBJ) behind the wires.
+    /// Draw this model's silhouette (OBJ or STL) behind the wires.
     #[arg(long, value_name = "MODEL")]
     pub model: Option<PathBuf>,
     /// Also write a tube mesh (OBJ) of the wires.
@@ -112,44 +112,22 @@ pub fn load_wires(path: &Path) -> anyhow::Result<Wires> {
     }
 }
 
-/// Load a model's triangles (OBJ), scaled by `scale`.
+/// Load a model's triangles (OBJ or STL, through `mesh::load`), scaled by `scale`.
 fn load_triangles(path: &Path, scale: f64) -> anyhow::Result<Vec<[[f64; 3]; 3]>> {
-    let name = path.display().to_string();
-    if extension(path).as_deref() != Some("obj") {
-        return Err(anyhow::anyhow!("{name}: --model reads OBJ meshes only"))
-            .exit_code(Exit::Input);
-    }
-    let (models, _) = tobj::load_obj(
-        path,
-        &tobj::LoadOptions {
-            triangulate: true,
-            single_index: true,
-            ..Default::default()
-        },
-    )
-    .map_err(|e| anyhow::anyhow!("{name}: cannot read the model: {e}"))
-    .exit_code(Exit::Input)?;
-    let mut tris = Vec::new();
-    for m in models {
-        let p = &m.mesh.positions;
-        let v = |i: u32| -> [f64; 3] {
-            let i = i as usize * 3;
-            [
-                p[i] as f64 * scale,
-                p[i + 1] as f64 * scale,
-                p[i + 2] as f64 * scale,
-            ]
-        };
-        for t in m.mesh.indices.chunks_exact(3) {
-            if t.iter().any(|&i| i as usize * 3 + 2 >= p.len()) {
-                return Err(anyhow::anyhow!("{name}: a face refers to a missing vertex"))
-                    .exit_code(Exit::Input);
-            }
-            tris.push([v(t[0]), v(t[1]), v(t[2])]);
-        }
-    }
+    let loaded = wireart::mesh::load(path).exit_code(Exit::Input)?;
+    let m = &loaded.mesh;
+    let tris: Vec<[[f64; 3]; 3]> = (0..m.triangles.len())
+        .map(|t| {
+            m.corners(t)
+                .map(|p| [p.x * scale, p.y * scale, p.z * scale])
+        })
+        .collect();
     if tris.is_empty() {
-        return Err(anyhow::anyhow!("{name}: the model has no triangles")).exit_code(Exit::Input);
+        return Err(anyhow::anyhow!(
+            "{}: the model has no triangles",
+            path.display()
+        ))
+        .exit_code(Exit::Input);
     }
     Ok(tris)
 }
