@@ -1,6 +1,14 @@
 //! Triangle meshes: loading (OBJ through tobj, STL), validation, topology, remeshing and
 //! surface sampling.
 
+pub mod load;
+pub mod sample;
+pub mod topology;
+
+pub use load::{load, load_bytes, Loaded, MeshError, MeshFormat};
+pub use sample::{face_normals, sample_surface, vertex_normals, AreaSampler, SurfaceSample};
+pub use topology::{BoundaryLoop, Component, Topology};
+
 use crate::geom::{Aabb, Point3, Vec3};
 
 /// An indexed triangle mesh in the input model's coordinates.
