@@ -42,3 +42,6 @@ impl Mesh {
             .sum()
     }
 }
+
+pub mod decimate;
+pub mod remesh;

@@ -1,0 +1,539 @@
+//! Greedy region merging (Yeh, Le, Hou, Lee, "Wire art from mesh edges", 2022, §4, Eq. 1).
+//!
+//! Every triangle starts as its own region. Adjacent regions A, B form a candidate pair whose
+//! cost is Eq. (1):
+//!
+//! ```text
+//!   C(A ∪ B) = Σ_{i ∈ A ∪ B} (A_i / A_sum) · ‖(a_f, b_f, c_f, d_f) − (a_i, b_i, c_i, d_i)‖
+//! ```
+//!
+//! where `(a_f, b_f, c_f, d_f)` is the least-squares plane through the *boundary vertices* of the
+//! merged region (normal = eigenvector of the smallest eigenvalue of their covariance, oriented
+//! like the area-weighted average triangle normal, unit length, `d = −n·centroid`) and
+//! `(a_i, b_i, c_i, d_i)` is triangle i's normalised plane. Coordinates are first centred on the
+//! bounding box and divided by its diagonal so `d` is scale-free.
+//!
+//! Pairs live in a binary heap with lazy invalidation: every region carries a version that
+//! changes when it merges; a popped pair whose versions are stale is dropped. A pair is merged
+//! unless one of the paper's four constraints forbids it:
+//! 1. its shared edges contain a user-specified edge;
+//! 2. a critical point lies on the shared edges (precisely: a critical vertex whose every
+//!    retained edge is shared, so merging would take it off the network);
+//! 3. the shared edges are not one continuous chain (one path or one cycle);
+//! 4. the two regions touch at a vertex that is not on the shared edges.
+//!
+//! Merging removes the shared edges and re-evaluates the merged region's pairs, until
+//! `target_regions` remain or no pair is allowed. A merge that would leave a region with fewer
+//! than three boundary vertices (the last merge of a closed component) is not allowed either.
+//!
+//! Speed: a region keeps the moments of its boundary vertices (count, Σp, Σppᵀ), updated from the
+//! shared chain alone, and its triangle planes as a list with exactly coplanar triangles folded
+//! into one weighted entry (planes equal after rounding to 1e-9 of the normalised coordinates),
+//! so big flat regions cost O(1) to evaluate. Lists merge small-into-large.
+
+use super::topo::{EdgeTopo, NONE};
+use crate::geom::{Point3, Vec3};
+use crate::mesh::Mesh;
+use crate::progress::Progress;
+use nalgebra::Matrix3;
+use std::cmp::Ordering;
+use std::collections::{BTreeMap, BinaryHeap, HashMap};
+
+/// Result of region merging.
+#[derive(Debug, Clone)]
+pub struct Regions {
+    /// Region of every triangle, numbered 0.. in order of first triangle.
+    pub region_of_tri: Vec<u32>,
+    /// Number of regions.
+    pub count: usize,
+    /// Per edge of the topology: true when the edge is kept (between two regions, or on the
+    /// mesh boundary).
+    pub retained: Vec<bool>,
+    /// Merges done.
+    pub merges: usize,
+    /// Pair evaluations refused by constraint 1..4 (index 0..3) and for an empty boundary (4).
+    pub refused: [usize; 5],
+}
+
+#[derive(Clone, Copy)]
+struct PlaneEntry {
+    key: [i64; 4],
+    p: [f64; 4],
+    w: f64,
+}
+
+#[derive(Clone, Copy, Default)]
+struct Moments {
+    n: f64,
+    s1: Vec3,
+    s2: Matrix3<f64>,
+}
+
+impl Moments {
+    fn add(&mut self, p: &Vec3, k: f64) {
+        self.n += k;
+        self.s1 += p * k;
+        self.s2 += p * p.transpose() * k;
+    }
+}
+
+#[derive(Default)]
+struct Region {
+    tris: Vec<u32>,
+    planes: Vec<PlaneEntry>,
+    area: f64,
+    nsum: Vec3,
+    mom: Moments,
+    /// Boundary vertex -> number of the region's boundary edges at it.
+    bverts: HashMap<u32, u32>,
+    /// Neighbour region -> shared edges.
+    adj: BTreeMap<u32, Vec<u32>>,
+    version: u32,
+    alive: bool,
+}
+
+#[derive(PartialEq)]
+struct Cand {
+    cost: f64,
+    a: u32,
+    b: u32,
+    va: u32,
+    vb: u32,
+}
+impl Eq for Cand {}
+impl PartialOrd for Cand {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Cand {
+    fn cmp(&self, o: &Self) -> Ordering {
+        // BinaryHeap is a max-heap: reverse so the cheapest pair (then lowest ids) pops first.
+        o.cost
+            .total_cmp(&self.cost)
+            .then(o.a.cmp(&self.a))
+            .then(o.b.cmp(&self.b))
+    }
+}
+
+/// Why a pair may not merge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Refusal {
+    UserEdge = 0,
+    Critical = 1,
+    NotChain = 2,
+    Touch = 3,
+    Empty = 4,
+}
+
+struct State<'a> {
+    topo: &'a EdgeTopo,
+    pos: Vec<Vec3>,
+    critical: &'a [bool],
+    user: &'a [bool],
+    regions: Vec<Region>,
+    retained: Vec<bool>,
+    scratch: Vec<(u32, u32)>,
+}
+
+const KEY_SCALE: f64 = 1e9;
+
+fn merge_planes(a: &[PlaneEntry], b: &[PlaneEntry]) -> Vec<PlaneEntry> {
+    let mut out: Vec<PlaneEntry> = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        let take_a = j == b.len() || (i < a.len() && a[i].key <= b[j].key);
+        let e = if take_a {
+            i += 1;
+            a[i - 1]
+        } else {
+            j += 1;
+            b[j - 1]
+        };
+        match out.last_mut() {
+            Some(last) if last.key == e.key => {
+                let w = last.w + e.w;
+                for k in 0..4 {
+                    last.p[k] = (last.p[k] * last.w + e.p[k] * e.w) / w;
+                }
+                last.w = w;
+            }
+            _ => out.push(e),
+        }
+    }
+    out
+}
+
+impl State<'_> {
+    /// Evaluate merging regions a and b: the cost of Eq. (1) and the merged boundary moments,
+    /// or the constraint that forbids it.
+    fn eval(&mut self, a: u32, b: u32) -> Result<(f64, Moments), Refusal> {
+        let (ra, rb) = (&self.regions[a as usize], &self.regions[b as usize]);
+        let shared = &ra.adj[&b];
+        // Constraint 1: a user-specified edge among the shared edges.
+        if shared.iter().any(|&e| self.user[e as usize]) {
+            return Err(Refusal::UserEdge);
+        }
+        // Vertex -> shared edge incidences, sorted by vertex.
+        let sv = &mut self.scratch;
+        sv.clear();
+        for &e in shared {
+            let [x, y] = self.topo.edges[e as usize];
+            sv.push((x, e));
+            sv.push((y, e));
+        }
+        sv.sort_unstable();
+        // Constraint 3: one continuous chain — every vertex has degree ≤ 2 in the shared
+        // edges, and a walk from an end (or anywhere on a cycle) visits every shared edge.
+        let mut ends = Vec::new();
+        let mut i = 0;
+        while i < sv.len() {
+            let mut j = i + 1;
+            while j < sv.len() && sv[j].0 == sv[i].0 {
+                j += 1;
+            }
+            match j - i {
+                1 => ends.push(sv[i].0),
+                2 => {}
+                _ => return Err(Refusal::NotChain),
+            }
+            i = j;
+        }
+        if !(ends.is_empty() || ends.len() == 2) {
+            return Err(Refusal::NotChain);
+        }
+        let start = ends.first().copied().unwrap_or(sv[0].0);
+        let inc = |v: u32| -> &[(u32, u32)] {
+            let lo = sv.partition_point(|x| x.0 < v);
+            let hi = sv.partition_point(|x| x.0 <= v);
+            &sv[lo..hi]
+        };
+        let (mut v, mut came) = (start, u32::MAX);
+        let mut walked = 0;
+        loop {
+            let next = inc(v).iter().find(|x| x.1 != came).map(|x| x.1);
+            let Some(e) = next else { break };
+            walked += 1;
+            if walked > shared.len() {
+                break;
+            }
+            let [x, y] = self.topo.edges[e as usize];
+            v = if x == v { y } else { x };
+            came = e;
+            if v == start {
+                break;
+            }
+        }
+        if walked != shared.len() {
+            return Err(Refusal::NotChain);
+        }
+        // Constraint 4: touching at a vertex off the shared chain.
+        let (small, big) = if ra.bverts.len() <= rb.bverts.len() {
+            (&ra.bverts, &rb.bverts)
+        } else {
+            (&rb.bverts, &ra.bverts)
+        };
+        for v in small.keys() {
+            if big.contains_key(v) && sv.binary_search_by(|x| x.0.cmp(v)).is_err() {
+                return Err(Refusal::Touch);
+            }
+        }
+        // Constraint 2 and the merged boundary moments: a shared vertex counted in both
+        // regions is removed once; one left with no boundary edge is removed again.
+        let mut mom = Moments {
+            n: ra.mom.n + rb.mom.n,
+            s1: ra.mom.s1 + rb.mom.s1,
+            s2: ra.mom.s2 + rb.mom.s2,
+        };
+        let mut i = 0;
+        while i < sv.len() {
+            let v = sv[i].0;
+            let ds = if i + 1 < sv.len() && sv[i + 1].0 == v { 2 } else { 1 };
+            let after = ra.bverts.get(&v).copied().unwrap_or(0)
+                + rb.bverts.get(&v).copied().unwrap_or(0)
+                - 2 * ds;
+            let p = self.pos[v as usize];
+            if after == 0 {
+                if self.critical[v as usize] {
+                    return Err(Refusal::Critical);
+                }
+                mom.add(&p, -2.0);
+            } else {
+                mom.add(&p, -1.0);
+            }
+            i += ds as usize;
+        }
+        if mom.n < 2.5 {
+            return Err(Refusal::Empty);
+        }
+        // Eq. (1): least-squares plane of the merged boundary vertices...
+        let mean = mom.s1 / mom.n;
+        let cov = mom.s2 / mom.n - mean * mean.transpose();
+        let eig = nalgebra::SymmetricEigen::new(cov);
+        let k = eig.eigenvalues.imin();
+        let mut n: Vec3 = eig.eigenvectors.column(k).into_owned();
+        // ...oriented like the average triangle normal...
+        if n.dot(&(ra.nsum + rb.nsum)) < 0.0 {
+            n = -n;
+        }
+        let pf = [n.x, n.y, n.z, -n.dot(&mean)];
+        // ...and the area-weighted distance of every triangle plane to it.
+        let mut sum = 0.0;
+        for e in ra.planes.iter().chain(rb.planes.iter()) {
+            let d2: f64 = (0..4).map(|k| (pf[k] - e.p[k]).powi(2)).sum();
+            sum += e.w * d2.sqrt();
+        }
+        Ok((sum / (ra.area + rb.area), mom))
+    }
+
+    fn merge(&mut self, a: u32, b: u32, mom: Moments, label: &mut [u32]) -> u32 {
+        let (x, y) = if (self.regions[a as usize].tris.len(), b)
+            >= (self.regions[b as usize].tris.len(), a)
+        {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        let mut ry = std::mem::take(&mut self.regions[y as usize]);
+        let mut rx = std::mem::take(&mut self.regions[x as usize]);
+        let shared = rx.adj.remove(&y).unwrap_or_default();
+        ry.adj.remove(&x);
+        // Remove the shared edges from both boundaries.
+        let dec = |m: &mut HashMap<u32, u32>, v: u32| {
+            if let Some(c) = m.get_mut(&v) {
+                *c -= 1;
+                if *c == 0 {
+                    m.remove(&v);
+                }
+            }
+        };
+        for &e in &shared {
+            self.retained[e as usize] = false;
+            for v in self.topo.edges[e as usize] {
+                dec(&mut rx.bverts, v);
+                dec(&mut ry.bverts, v);
+            }
+        }
+        for (v, c) in ry.bverts.drain() {
+            *rx.bverts.entry(v).or_insert(0) += c;
+        }
+        for &t in &ry.tris {
+            label[t as usize] = x;
+        }
+        rx.tris.extend_from_slice(&ry.tris);
+        rx.planes = merge_planes(&rx.planes, &ry.planes);
+        rx.area += ry.area;
+        rx.nsum += ry.nsum;
+        rx.mom = mom;
+        rx.version += 1;
+        // Y's neighbours become X's.
+        for (c, es) in std::mem::take(&mut ry.adj) {
+            let rc = &mut self.regions[c as usize];
+            rc.adj.remove(&y);
+            rc.adj.entry(x).or_default().extend_from_slice(&es);
+            rx.adj.entry(c).or_default().extend_from_slice(&es);
+        }
+        ry.alive = false;
+        ry.version += 1;
+        self.regions[x as usize] = rx;
+        self.regions[y as usize] = ry;
+        x
+    }
+}
+
+/// Merge the triangles of `mesh` into regions (see the module docs). `critical` and
+/// `user_edge` are per-vertex and per-edge flags; merging stops at `target_regions` regions
+/// (0: only when no pair may merge).
+pub fn merge_regions(
+    mesh: &Mesh,
+    topo: &EdgeTopo,
+    critical: &[bool],
+    user_edge: &[bool],
+    target_regions: usize,
+    progress: &dyn Progress,
+) -> Regions {
+    let nt = mesh.triangles.len();
+    let (center, scale) = match mesh.bbox() {
+        Some(b) if b.diagonal() > 0.0 => (b.center(), 1.0 / b.diagonal()),
+        _ => (Point3::origin(), 1.0),
+    };
+    let pos: Vec<Vec3> = mesh
+        .vertices
+        .iter()
+        .map(|p| (p - center) * scale)
+        .collect();
+    // One region per triangle: its plane, area, normal and boundary (its three vertices).
+    let mut regions: Vec<Region> = Vec::with_capacity(nt);
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let [a, b, c] = tri.map(|v| pos[v]);
+        let cr = (b - a).cross(&(c - a));
+        let area = 0.5 * cr.norm();
+        let n = if area > 0.0 { cr.normalize() } else { Vec3::z() };
+        let p = [n.x, n.y, n.z, -n.dot(&a)];
+        let mut mom = Moments::default();
+        let mut bverts = HashMap::with_capacity(3);
+        for (v, q) in tri.iter().zip([a, b, c]) {
+            mom.add(&q, 1.0);
+            bverts.insert(*v as u32, 2);
+        }
+        let _ = t;
+        regions.push(Region {
+            tris: vec![t as u32],
+            planes: vec![PlaneEntry {
+                key: p.map(|x| (x * KEY_SCALE).round() as i64),
+                p,
+                w: area,
+            }],
+            area,
+            nsum: cr * 0.5,
+            mom,
+            bverts,
+            adj: BTreeMap::new(),
+            version: 0,
+            alive: true,
+        });
+    }
+    for (e, &[t0, t1]) in topo.edge_tris.iter().enumerate() {
+        if t1 != NONE {
+            regions[t0 as usize].adj.entry(t1).or_default().push(e as u32);
+            regions[t1 as usize].adj.entry(t0).or_default().push(e as u32);
+        }
+    }
+    let mut st = State {
+        topo,
+        pos,
+        critical,
+        user: user_edge,
+        regions,
+        retained: vec![true; topo.edges.len()],
+        scratch: Vec::new(),
+    };
+    let mut refused = [0usize; 5];
+    let mut heap = BinaryHeap::new();
+    for a in 0..nt as u32 {
+        let nbrs: Vec<u32> = st.regions[a as usize]
+            .adj
+            .keys()
+            .copied()
+            .filter(|&b| b > a)
+            .collect();
+        for b in nbrs {
+            match st.eval(a, b) {
+                Ok((cost, _)) => heap.push(Cand {
+                    cost,
+                    a,
+                    b,
+                    va: 0,
+                    vb: 0,
+                }),
+                Err(r) => refused[r as usize] += 1,
+            }
+        }
+    }
+    let mut label: Vec<u32> = (0..nt as u32).collect();
+    let mut live = nt;
+    let mut merges = 0;
+    let total = nt.saturating_sub(target_regions) as u64;
+    progress.start("merging", total);
+    while live > target_regions.max(1) {
+        let Some(c) = heap.pop() else { break };
+        let (ra, rb) = (&st.regions[c.a as usize], &st.regions[c.b as usize]);
+        if !ra.alive || !rb.alive || ra.version != c.va || rb.version != c.vb {
+            continue;
+        }
+        let Ok((_, mom)) = st.eval(c.a, c.b) else {
+            continue;
+        };
+        let x = st.merge(c.a, c.b, mom, &mut label);
+        live -= 1;
+        merges += 1;
+        if merges % 256 == 0 {
+            progress.set(merges as u64);
+        }
+        let nbrs: Vec<u32> = st.regions[x as usize].adj.keys().copied().collect();
+        for y in nbrs {
+            let (a, b) = (x.min(y), x.max(y));
+            match st.eval(a, b) {
+                Ok((cost, _)) => heap.push(Cand {
+                    cost,
+                    a,
+                    b,
+                    va: st.regions[a as usize].version,
+                    vb: st.regions[b as usize].version,
+                }),
+                Err(r) => refused[r as usize] += 1,
+            }
+        }
+    }
+    progress.finish();
+    // Renumber regions by first triangle.
+    let mut map: HashMap<u32, u32> = HashMap::new();
+    let region_of_tri: Vec<u32> = label
+        .iter()
+        .map(|&l| {
+            let k = map.len() as u32;
+            *map.entry(l).or_insert(k)
+        })
+        .collect();
+    Regions {
+        count: map.len(),
+        region_of_tri,
+        retained: st.retained,
+        merges,
+        refused,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::methods::edges::testmesh;
+    use crate::progress::NoProgress;
+
+    #[test]
+    fn cube_keeps_twelve_sharp_edges() {
+        let m = testmesh::cube(1);
+        let topo = EdgeTopo::new(&m).unwrap();
+        let crit = vec![false; m.vertices.len()];
+        let user = vec![false; topo.edges.len()];
+        let r = merge_regions(&m, &topo, &crit, &user, 6, &NoProgress);
+        assert_eq!(r.count, 6);
+        let kept: Vec<usize> = (0..topo.edges.len()).filter(|&e| r.retained[e]).collect();
+        assert_eq!(kept.len(), 12);
+        for e in kept {
+            let [a, b] = topo.edges[e].map(|v| m.vertices[v as usize]);
+            // A cube edge: the endpoints differ in exactly one coordinate.
+            let diff = (0..3).filter(|&k| (a[k] - b[k]).abs() > 1e-9).count();
+            assert_eq!(diff, 1, "{a} {b}");
+        }
+    }
+
+    #[test]
+    fn flat_grid_merges_to_its_border() {
+        let m = testmesh::grid(6);
+        let topo = EdgeTopo::new(&m).unwrap();
+        let crit = vec![false; m.vertices.len()];
+        let user = vec![false; topo.edges.len()];
+        let r = merge_regions(&m, &topo, &crit, &user, 0, &NoProgress);
+        assert_eq!(r.count, 1);
+        for e in 0..topo.edges.len() {
+            assert_eq!(r.retained[e], topo.is_boundary_edge(e));
+        }
+    }
+
+    #[test]
+    fn user_edges_and_critical_points_stay() {
+        let m = testmesh::grid(6);
+        let topo = EdgeTopo::new(&m).unwrap();
+        let mut crit = vec![false; m.vertices.len()];
+        crit[3 * 7 + 3] = true; // the centre vertex
+        let mut user = vec![false; topo.edges.len()];
+        let ue = topo.find_edge(1, 8).unwrap(); // a diagonal near a corner
+        user[ue] = true;
+        let r = merge_regions(&m, &topo, &crit, &user, 0, &NoProgress);
+        assert!(r.retained[ue]);
+        assert!(topo.vertex_edges(24).iter().any(|&e| r.retained[e as usize]));
+        assert!(r.count > 1);
+        assert!(r.refused[0] > 0 && r.refused[1] > 0);
+    }
+}
