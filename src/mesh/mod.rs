@@ -1,6 +1,12 @@
 //! Triangle meshes: loading (OBJ through tobj, STL), validation, topology, remeshing and
 //! surface sampling.
 
+pub mod load;
+pub mod topology;
+
+pub use load::{load, load_bytes, Loaded, MeshError, MeshFormat};
+pub use topology::{BoundaryLoop, Component, Topology};
+
 use crate::geom::{Aabb, Point3, Vec3};
 
 /// An indexed triangle mesh in the input model's coordinates.
