@@ -13,6 +13,9 @@
 //!    Then `Q_s += Q_r` and the kept vertex's edges are re-queued.
 //! 4. Stop at the target triangle count or when no collapse is allowed.
 
+// Index loops read more clearly than iterator chains in this numeric code.
+#![allow(clippy::needless_range_loop)]
+
 use super::remesh::DynMesh;
 use crate::geom::{Point3, Vec3};
 use crate::mesh::Mesh;
@@ -117,19 +120,20 @@ pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
     // Step 2: candidates.
     let mut version = vec![0u32; nv];
     let mut heap = BinaryHeap::new();
-    let push = |heap: &mut BinaryHeap<Cand>, q: &[Quadric], d: &DynMesh, v: &[u32], a: u32, b: u32| {
-        for (r, s) in [(a, b), (b, a)] {
-            let mut qs = q[r as usize];
-            add(&mut qs, &q[s as usize]);
-            heap.push(Cand {
-                cost: eval(&qs, &d.pos[s as usize]).max(0.0),
-                r,
-                s,
-                vr: v[r as usize],
-                vs: v[s as usize],
-            });
-        }
-    };
+    let push =
+        |heap: &mut BinaryHeap<Cand>, q: &[Quadric], d: &DynMesh, v: &[u32], a: u32, b: u32| {
+            for (r, s) in [(a, b), (b, a)] {
+                let mut qs = q[r as usize];
+                add(&mut qs, &q[s as usize]);
+                heap.push(Cand {
+                    cost: eval(&qs, &d.pos[s as usize]).max(0.0),
+                    r,
+                    s,
+                    vr: v[r as usize],
+                    vs: v[s as usize],
+                });
+            }
+        };
     for (a, b) in d.edges() {
         push(&mut heap, &q, &d, &version, a, b);
     }
@@ -189,7 +193,10 @@ mod tests {
         let s = testmesh::icosphere(3);
         let r = decimate(&s, 300, &NoProgress);
         assert!(r.triangles.len() <= 302);
-        assert!(r.vertices.iter().all(|v| (v.coords.norm() - 1.0).abs() < 1e-12));
+        assert!(r
+            .vertices
+            .iter()
+            .all(|v| (v.coords.norm() - 1.0).abs() < 1e-12));
         let t = crate::methods::edges::topo::EdgeTopo::new(&r).unwrap();
         assert!((0..t.edges.len()).all(|e| !t.is_boundary_edge(e)));
     }

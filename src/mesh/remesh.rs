@@ -20,6 +20,9 @@
 //! and projects onto the input's feature edges; a vertex on one or three or more (a corner) never
 //! moves and is never removed. So boundaries, holes and creases survive.
 
+// Index loops read more clearly than iterator chains in this numeric code.
+#![allow(clippy::needless_range_loop)]
+
 use crate::geom::{Point3, Vec3};
 use crate::mesh::Mesh;
 use crate::progress::Progress;
@@ -264,10 +267,9 @@ impl SurfaceIndex {
 
     /// The closest point on a feature edge to `p` and its distance (∞ when there are none).
     pub fn closest_feature(&self, p: &Point3) -> (Point3, f64) {
-        match self
-            .seg_bvh
-            .nearest(p, |i, q| closest_on_segment(q, &self.segs[i][0], &self.segs[i][1]))
-        {
+        match self.seg_bvh.nearest(p, |i, q| {
+            closest_on_segment(q, &self.segs[i][0], &self.segs[i][1])
+        }) {
             Some((q, d2, _)) => (q, d2.sqrt()),
             None => (*p, f64::INFINITY),
         }
@@ -684,7 +686,7 @@ pub fn remesh(
     let area = reference.area();
     let n = opts.target_triangles.max(4) as f64;
     let target = (4.0 * area / (3f64.sqrt() * n)).sqrt();
-    if !(target > 0.0) {
+    if target.is_nan() || target <= 0.0 {
         return work.clone();
     }
     let (lo, hi) = (0.8 * target, 4.0 / 3.0 * target);
@@ -741,7 +743,11 @@ pub fn remesh(
             // Which vertex goes, and where the survivor sits.
             let plan = if feature_edge {
                 if ca == 2 && cb == 2 {
-                    Some((a, b, nalgebra::center(&d.pos[a as usize], &d.pos[b as usize])))
+                    Some((
+                        a,
+                        b,
+                        nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]),
+                    ))
                 } else if ca == 2 {
                     Some((a, b, d.pos[b as usize]))
                 } else if cb == 2 {
@@ -750,7 +756,11 @@ pub fn remesh(
                     None
                 }
             } else if ca == 0 && cb == 0 {
-                Some((a, b, nalgebra::center(&d.pos[a as usize], &d.pos[b as usize])))
+                Some((
+                    a,
+                    b,
+                    nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]),
+                ))
             } else if ca == 0 {
                 Some((a, b, d.pos[b as usize]))
             } else if cb == 0 {
@@ -891,7 +901,11 @@ mod tests {
             ..Default::default()
         };
         let r = remesh(&m, &m, &idx, &opts, &NoProgress);
-        assert!(r.triangles.len() > 300 && r.triangles.len() < 1200, "{}", r.triangles.len());
+        assert!(
+            r.triangles.len() > 300 && r.triangles.len() < 1200,
+            "{}",
+            r.triangles.len()
+        );
         // All 8 corners are still vertices; everything lies on the cube.
         for c in &m.vertices {
             assert!(r.vertices.iter().any(|v| (v - c).norm() < 1e-12));

@@ -216,7 +216,9 @@ pub fn critical_points(mesh: &Mesh, topo: &EdgeTopo, persistence: f64) -> Critic
         // The component with the highest maximum survives; the others die at v.
         roots_here.sort_by(|&a, &b| {
             let (ma, mb) = (comp_max[a], comp_max[b]);
-            (f[mb], mb).partial_cmp(&(f[ma], ma)).unwrap_or(Ordering::Equal)
+            (f[mb], mb)
+                .partial_cmp(&(f[ma], ma))
+                .unwrap_or(Ordering::Equal)
         });
         let keep = roots_here[0];
         for &r in &roots_here[1..] {

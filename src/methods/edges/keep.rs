@@ -118,7 +118,10 @@ mod tests {
     fn snaps_to_a_path_and_refuses_far_files() {
         let m = testmesh::grid(4);
         let topo = EdgeTopo::new(&m).unwrap();
-        let line = vec![vec![Point3::new(0.01, 0.0, 0.0), Point3::new(0.5, 0.52, 0.01)]];
+        let line = vec![vec![
+            Point3::new(0.01, 0.0, 0.0),
+            Point3::new(0.5, 0.52, 0.01),
+        ]];
         let f = snap_keep_edges(&m, &topo, &line, 0.1, "k.obj").unwrap();
         // From (0,0) to (0.5,0.5): the two diagonals of the grid's split squares.
         assert_eq!(f.iter().filter(|&&x| x).count(), 2);

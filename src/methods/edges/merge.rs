@@ -248,7 +248,11 @@ impl State<'_> {
         let mut i = 0;
         while i < sv.len() {
             let v = sv[i].0;
-            let ds = if i + 1 < sv.len() && sv[i + 1].0 == v { 2 } else { 1 };
+            let ds = if i + 1 < sv.len() && sv[i + 1].0 == v {
+                2
+            } else {
+                1
+            };
             let after = ra.bverts.get(&v).copied().unwrap_or(0)
                 + rb.bverts.get(&v).copied().unwrap_or(0)
                 - 2 * ds;
@@ -357,18 +361,18 @@ pub fn merge_regions(
         Some(b) if b.diagonal() > 0.0 => (b.center(), 1.0 / b.diagonal()),
         _ => (Point3::origin(), 1.0),
     };
-    let pos: Vec<Vec3> = mesh
-        .vertices
-        .iter()
-        .map(|p| (p - center) * scale)
-        .collect();
+    let pos: Vec<Vec3> = mesh.vertices.iter().map(|p| (p - center) * scale).collect();
     // One region per triangle: its plane, area, normal and boundary (its three vertices).
     let mut regions: Vec<Region> = Vec::with_capacity(nt);
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let [a, b, c] = tri.map(|v| pos[v]);
         let cr = (b - a).cross(&(c - a));
         let area = 0.5 * cr.norm();
-        let n = if area > 0.0 { cr.normalize() } else { Vec3::z() };
+        let n = if area > 0.0 {
+            cr.normalize()
+        } else {
+            Vec3::z()
+        };
         let p = [n.x, n.y, n.z, -n.dot(&a)];
         let mut mom = Moments::default();
         let mut bverts = HashMap::with_capacity(3);
@@ -395,8 +399,16 @@ pub fn merge_regions(
     }
     for (e, &[t0, t1]) in topo.edge_tris.iter().enumerate() {
         if t1 != NONE {
-            regions[t0 as usize].adj.entry(t1).or_default().push(e as u32);
-            regions[t1 as usize].adj.entry(t0).or_default().push(e as u32);
+            regions[t0 as usize]
+                .adj
+                .entry(t1)
+                .or_default()
+                .push(e as u32);
+            regions[t1 as usize]
+                .adj
+                .entry(t0)
+                .or_default()
+                .push(e as u32);
         }
     }
     let mut st = State {
@@ -532,7 +544,10 @@ mod tests {
         user[ue] = true;
         let r = merge_regions(&m, &topo, &crit, &user, 0, &NoProgress);
         assert!(r.retained[ue]);
-        assert!(topo.vertex_edges(24).iter().any(|&e| r.retained[e as usize]));
+        assert!(topo
+            .vertex_edges(24)
+            .iter()
+            .any(|&e| r.retained[e as usize]));
         assert!(r.count > 1);
         assert!(r.refused[0] > 0 && r.refused[1] > 0);
     }

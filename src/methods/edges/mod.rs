@@ -16,6 +16,9 @@
 //! 6. **Smoothing** ([`smooth`], Eq. 11–12) of every curve with its end nodes fixed.
 //! 7. **User edges** ([`keep`]): polylines snapped to mesh edges that merging never removes.
 
+// Index loops read more clearly than iterator chains in this numeric code.
+#![allow(clippy::needless_range_loop)]
+
 pub mod critical;
 pub mod keep;
 pub mod merge;

@@ -154,8 +154,7 @@ pub fn repair(mesh: &Mesh, name: &str) -> Result<(Mesh, RepairReport), EdgesErro
             for (j, &tj) in ts.iter().enumerate().skip(i + 1) {
                 let shares = topo.tri_edges[ti as usize].iter().any(|&e| {
                     let [a, b] = topo.edges[e as usize];
-                    (a as usize == v || b as usize == v)
-                        && topo.tri_edges[tj as usize].contains(&e)
+                    (a as usize == v || b as usize == v) && topo.tri_edges[tj as usize].contains(&e)
                 });
                 if shares {
                     local.union(i, j);
@@ -258,6 +257,9 @@ mod tests {
             triangles: vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
         };
         let err = repair(&mesh, "fin.obj").unwrap_err().to_string();
-        assert!(err.contains("fin.obj") && err.contains("non-manifold"), "{err}");
+        assert!(
+            err.contains("fin.obj") && err.contains("non-manifold"),
+            "{err}"
+        );
     }
 }

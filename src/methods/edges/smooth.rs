@@ -169,7 +169,11 @@ fn solve_once(prev: &[Point3], fixed: &[bool], alpha: f64) -> Vec<Point3> {
 
 /// Smooth a polyline by Eq. (11)–(12) with the points flagged in `fixed` held in place;
 /// returns the result and the number of iterations run.
-pub fn smooth_polyline(points: &[Point3], fixed: &[bool], p: &SmoothParams) -> (Vec<Point3>, usize) {
+pub fn smooth_polyline(
+    points: &[Point3],
+    fixed: &[bool],
+    p: &SmoothParams,
+) -> (Vec<Point3>, usize) {
     let objective = |v: &[Point3], prev: &[Point3]| {
         fairness(v)
             + p.alpha
@@ -205,7 +209,13 @@ mod tests {
 
     fn zigzag(n: usize) -> Vec<Point3> {
         (0..n)
-            .map(|i| Point3::new(i as f64, if i % 2 == 0 { 0.0 } else { 0.3 }, (i as f64 * 0.7).sin()))
+            .map(|i| {
+                Point3::new(
+                    i as f64,
+                    if i % 2 == 0 { 0.0 } else { 0.3 },
+                    (i as f64 * 0.7).sin(),
+                )
+            })
             .collect()
     }
 
@@ -256,7 +266,11 @@ mod tests {
         // One solve is the exact minimiser: a perturbation raises the objective.
         let one = solve_once(&pts, &fixed, 1.0);
         let obj = |v: &[Point3]| {
-            fairness(v) + v.iter().zip(&pts).map(|(a, b)| (a - b).norm_squared()).sum::<f64>()
+            fairness(v)
+                + v.iter()
+                    .zip(&pts)
+                    .map(|(a, b)| (a - b).norm_squared())
+                    .sum::<f64>()
         };
         let mut bumped = one.clone();
         bumped[5].y += 1e-3;
