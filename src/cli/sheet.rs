@@ -21,10 +21,10 @@ pub struct Args {
     /// instead of tiling it over pages with alignment marks.
     #[arg(long)]
     pub fit: bool,
-    /// Wire diameter in mm, printed on the pages (plans do not record it).
+    /// Wire diameter in mm, printed on the pages (default: from the plan's profile).
     #[arg(long, value_name = "MM")]
     pub wire_diameter: Option<f64>,
-    /// Wire material, printed on the pages.
+    /// Wire material, printed on the pages (default: from the plan's profile).
     #[arg(long)]
     pub material: Option<String>,
     /// Also write a PNG of every page (150 dpi), to check the pages on screen.
@@ -69,11 +69,19 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         }
     }
     let plan = read_plan(&args.plan)?;
+    // Wire diameter and material: the options, else the plan's profile when it names a bundled
+    // profile (or a readable profile file); plans themselves do not carry them.
+    let profile = wireart::machine::profile::Profile::load(&plan.profile).ok();
     let opts = SheetOptions {
         paper: args.paper,
         fit: args.fit,
-        wire_diameter_mm: args.wire_diameter,
-        material: args.material.clone(),
+        wire_diameter_mm: args
+            .wire_diameter
+            .or(profile.as_ref().map(|p| p.wire.diameter_mm)),
+        material: args
+            .material
+            .clone()
+            .or(profile.as_ref().map(|p| p.wire.material.clone())),
         source_name: args.plan.file_name().map_or_else(
             || args.plan.display().to_string(),
             |n| n.to_string_lossy().into_owned(),

@@ -48,13 +48,35 @@ pub fn preview_svg(scene: &Scene, opts: &PreviewOptions) -> Result<String, Sheet
     let text = (w / 60.0).max(12.0);
     let margin = text;
     let title = format!("{} — {} wires", scene.title, scene.wires.len());
-    page.bold(
+    let tb = page.bold(
         margin,
         margin + text,
         text * 1.2,
         Anchor::Start,
-        &clip_text(&title, text * 1.2, w - 2.0 * margin),
+        &clip_text(&title, text * 1.2, w * 0.5),
     );
+    // Legend: wire numbers with their colour swatches, as many as fit on the title line.
+    let mut x = tb.right() + text * 2.0;
+    for i in 0..scene.wires.len() {
+        let label = (i + 1).to_string();
+        let need = text * 1.6 + super::page::text_width(&label, text) + text;
+        if x + need > w - margin {
+            if i < scene.wires.len() {
+                page.text(x, margin + text, text, Anchor::Start, "…");
+            }
+            break;
+        }
+        page.add(
+            svg::node::element::Rectangle::new()
+                .set("x", super::page::num(x))
+                .set("y", super::page::num(margin + text * 0.15))
+                .set("width", super::page::num(text * 1.3))
+                .set("height", super::page::num(text * 0.8))
+                .set("fill", colour(i)),
+        );
+        let b = page.text(x + text * 1.6, margin + text, text, Anchor::Start, &label);
+        x = b.right() + text;
+    }
     let top = margin + text * 2.2;
     let gap = text * 0.8;
     let cw = (w - 2.0 * margin - gap) / 2.0;

@@ -212,7 +212,7 @@ pub fn draw_view(
     use super::labels::Placer;
     use super::page::{clip_text, Anchor};
     use svg::node::element::{Circle, Path};
-    page.frame(cell, 0.2, "#888888");
+    page.frame(cell, title * 0.07, "#888888");
     let ty = cell.y + title * 1.15;
     let tb = page.bold(cell.x + title * 0.5, ty, title, Anchor::Start, view.title());
     let mut placer = Placer::new(cell.inset(0.5));
@@ -272,7 +272,7 @@ pub fn draw_view(
             .map(|p| fit.map(view.project(*p)))
             .collect();
         // The drawn wire is an obstacle for labels: block small boxes along it.
-        for w in pts.windows(2) {
+        for w in pts.windows(2).filter(|_| !markers.is_empty()) {
             let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
             let n = (l / (title * 0.5)).ceil().max(1.0) as usize;
             for k in 0..=n {
