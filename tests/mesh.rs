@@ -219,3 +219,50 @@ fn cube_volume_and_a_hole() {
     assert_eq!(t.components[0].genus, None);
     assert_eq!(t.components[0].euler, 1);
 }
+
+#[test]
+fn cube_samples_cover_each_side_equally() {
+    let l = load(&model("cube.obj")).unwrap();
+    let s = wireart::mesh::sample_surface(&l.mesh, 12_000, 42);
+    let mut per_side = [0usize; 6];
+    for x in &s {
+        // The side is the axis where the point sits at ±1; the normal must agree.
+        let k = (0..3)
+            .find(|&k| (x.point[k].abs() - 1.0).abs() < 1e-12)
+            .unwrap();
+        assert!((x.normal[k] - x.point[k].signum()).abs() < 1e-12);
+        per_side[2 * k + usize::from(x.point[k] > 0.0)] += 1;
+    }
+    // 2,000 expected per side; the binomial standard deviation is about 41.
+    for c in per_side {
+        assert!((c as i64 - 2000).abs() < 200, "{per_side:?}");
+    }
+    assert_eq!(s, wireart::mesh::sample_surface(&l.mesh, 12_000, 42));
+}
+
+#[test]
+fn obj_vertices_keep_file_order() {
+    let path = model("spot.obj");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file: Vec<[f64; 3]> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let n: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            [n[0], n[1], n[2]]
+        })
+        .collect();
+    let first_face: Vec<usize> = text
+        .lines()
+        .find_map(|l| l.strip_prefix("f "))
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse::<usize>().unwrap() - 1)
+        .collect();
+    let l = load(&path).unwrap();
+    assert_eq!(l.mesh.vertices.len(), file.len());
+    for (v, p) in l.mesh.vertices.iter().zip(&file) {
+        assert_eq!([v.x, v.y, v.z], *p);
+    }
+    assert_eq!(l.mesh.triangles[0].to_vec(), first_face);
+}
