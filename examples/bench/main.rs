@@ -3,6 +3,7 @@
 //! Times every stage and prints one table per section; writes all rows as JSON to
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
+mod bend;
 mod mesh;
 mod sheet;
 mod table;
@@ -28,6 +29,9 @@ fn main() {
     }
     let mut bench = Bench::new(model_dir, only);
     // Sections are added here as stages land; each pushes rows through `bench.run`.
+    if bench.wants("bend") {
+        bend::run(&mut bench);
+    }
     if bench.wants("mesh") {
         mesh::run(&mut bench);
     }
