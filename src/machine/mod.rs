@@ -1,7 +1,9 @@
 //! Machines: profiles, the program type, dialects (emit and parse), the simulator and serial
 //! streaming. One [`program::Program`] feeds every output.
 
+pub mod dialect;
 pub mod profile;
 pub mod program;
 
+pub use dialect::{emit, parse, EmitError, MachineOp, ParseError, Parser};
 pub use profile::{Profile, ProfileError};
