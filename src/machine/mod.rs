@@ -7,3 +7,7 @@ pub mod program;
 
 pub use dialect::{emit, parse, EmitError, MachineOp, ParseError, Parser};
 pub use profile::{Profile, ProfileError};
+pub mod sim;
+pub mod spatial;
+
+pub use sim::{compare, simulate_text, Comparison, SimError, SimOptions, SimReport, Simulator};
