@@ -4,6 +4,7 @@
 pub mod dialect;
 pub mod profile;
 pub mod program;
+pub mod serial;
 
 pub use dialect::{emit, parse, EmitError, MachineOp, ParseError, Parser};
 pub use profile::{Profile, ProfileError};
