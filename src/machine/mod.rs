@@ -5,10 +5,9 @@ pub mod dialect;
 pub mod profile;
 pub mod program;
 pub mod serial;
-
-pub use dialect::{emit, parse, EmitError, MachineOp, ParseError, Parser};
-pub use profile::{Profile, ProfileError};
 pub mod sim;
 pub mod spatial;
 
+pub use dialect::{emit, parse, EmitError, MachineOp, ParseError, Parser};
+pub use profile::{Profile, ProfileError};
 pub use sim::{compare, simulate_text, Comparison, SimError, SimOptions, SimReport, Simulator};
