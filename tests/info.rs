@@ -147,3 +147,56 @@ fn bad_inputs_exit_1_with_one_line_naming_the_file() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.obj: no such file"));
 }
+
+#[test]
+fn binary_stl_is_welded_and_reported() {
+    // The bundled cube as a binary STL triangle soup.
+    let text = std::fs::read_to_string(model("cube.obj")).unwrap();
+    let v: Vec<[f32; 3]> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let n: Vec<f32> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            [n[0], n[1], n[2]]
+        })
+        .collect();
+    let faces: Vec<Vec<usize>> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("f "))
+        .map(|l| {
+            l.split_whitespace()
+                .map(|x| x.parse::<usize>().unwrap() - 1)
+                .collect()
+        })
+        .collect();
+    let mut b = vec![0u8; 80];
+    b.extend((faces.len() as u32).to_le_bytes());
+    for f in &faces {
+        b.extend([0u8; 12]);
+        for &i in f {
+            for x in v[i] {
+                b.extend(x.to_le_bytes());
+            }
+        }
+        b.extend([0u8; 2]);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("cube.stl");
+    std::fs::write(&p, &b).unwrap();
+    let j = info_json(&p);
+    assert_eq!(j["format"], "stl");
+    assert_eq!(j["vertices"], 26);
+    assert_eq!(j["triangles"], 48);
+    assert_eq!(j["welded_corners"], 48 * 3 - 26);
+    assert_eq!(j["genus"], serde_json::json!([0]));
+    assert_eq!(j["outward"], true);
+    // One byte short: a clear size error, exit 1.
+    std::fs::write(&p, &b[..b.len() - 1]).unwrap();
+    let out = wireart(&["info", p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("cube.stl") && err.contains("48 triangles"),
+        "{err}"
+    );
+}

@@ -196,6 +196,16 @@ fn example_models_topology() {
         assert_eq!(c.genus, Some(genus), "{name} genus");
         assert!(c.closed && c.consistent() && c.orientable, "{name}");
         assert!(c.signed_volume > 0.0, "{name} normals point outward");
+        // Every vertex of a closed manifold has a closed ring as long as its valence.
+        for v in 0..l.mesh.vertices.len() {
+            let r = t.ordered_ring(v).unwrap();
+            assert!(r.closed, "{name} vertex {v}");
+            assert_eq!(
+                r.vertices.len(),
+                t.vertex_neighbors(v).len(),
+                "{name} vertex {v}"
+            );
+        }
         // Every edge of a closed mesh has exactly two faces; E = 3F/2.
         assert_eq!(2 * t.edges.len(), 3 * l.mesh.triangles.len(), "{name}");
     }

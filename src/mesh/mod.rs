@@ -7,7 +7,7 @@ pub mod topology;
 
 pub use load::{load, load_bytes, Loaded, MeshError, MeshFormat};
 pub use sample::{face_normals, sample_surface, vertex_normals, AreaSampler, SurfaceSample};
-pub use topology::{BoundaryLoop, Component, Topology};
+pub use topology::{BoundaryLoop, Component, OneRing, Topology};
 
 use crate::geom::{Aabb, Point3, Vec3};
 

@@ -31,6 +31,9 @@
 //! 8. Coarser counts: components that share a pinched vertex form one *part*, and boundary
 //!    loops that share a vertex form one *boundary curve* (the counts a vertex-based
 //!    connectivity, as in many mesh tools, reports).
+//! 9. Ordered one-rings on demand ([`Topology::ordered_ring`]): from the halfedge into `v` in
+//!    one face, its twin leaves `v` in the next face counter-clockwise (Botsch et al. §2.2,
+//!    one-ring circulation); a boundary vertex starts at the face after its boundary edge.
 
 use super::Mesh;
 
@@ -44,6 +47,19 @@ pub struct BoundaryLoop {
     pub edges: Vec<usize>,
     /// False when the chain could not be closed (only around non-manifold edges); then
     /// `vertices` has one more entry than `edges`.
+    pub closed: bool,
+}
+
+/// The faces around a vertex in rotational order; see [`Topology::ordered_ring`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct OneRing {
+    /// Neighbour vertices in counter-clockwise order; `faces[i]` lies between `vertices[i]`
+    /// and `vertices[i + 1]` (cyclically when `closed`).
+    pub vertices: Vec<usize>,
+    /// The faces in the same order.
+    pub faces: Vec<usize>,
+    /// True for an interior vertex; false on a boundary, where `vertices` has one more entry
+    /// than `faces` and starts and ends on boundary edges.
     pub closed: bool,
 }
 
@@ -420,6 +436,76 @@ impl Topology {
         self.vertex_edges(v)
             .iter()
             .any(|&e| self.is_boundary_edge(e))
+    }
+
+    /// The face across the edge between corners `k` and `k + 1` of face `f`, when that edge
+    /// has exactly two faces.
+    pub fn face_neighbor(&self, f: usize, k: usize) -> Option<usize> {
+        let fs = self.edge_faces(self.face_edges[f][k]);
+        match *fs {
+            [a, b] if a == f => Some(b),
+            [a, b] if b == f => Some(a),
+            _ => None,
+        }
+    }
+
+    /// The faces and neighbours around vertex `v` in rotational order: counter-clockwise seen
+    /// from the side the (counter-clockwise) face normals point to. `None` when `v` is not a
+    /// manifold vertex with consistently oriented faces (or has no face).
+    pub fn ordered_ring(&self, v: usize) -> Option<OneRing> {
+        let faces = self.vertex_faces(v);
+        let corner = |f: usize| (0..3).find(|&k| self.tris[f][k] == v);
+        // Start: on a boundary, the face whose edge to its next corner is a boundary edge.
+        let mut start = faces[..].first().copied()?;
+        let mut open = false;
+        for &f in faces {
+            let k = corner(f)?;
+            if self.is_boundary_edge(self.face_edges[f][k]) {
+                start = f;
+                open = true;
+                break;
+            }
+        }
+        let k0 = corner(start)?;
+        let mut ring = OneRing {
+            vertices: vec![self.tris[start][(k0 + 1) % 3]],
+            faces: Vec::with_capacity(faces.len()),
+            closed: !open,
+        };
+        let mut f = start;
+        loop {
+            let k = corner(f)?;
+            ring.faces.push(f);
+            let prev = self.tris[f][(k + 2) % 3];
+            // Cross the edge (prev, v): its twin runs v -> prev in the next face.
+            let h_in = 3 * f + (k + 2) % 3;
+            let e = self.he_edge(h_in);
+            let hs = &self.edge_halfedges[self.edge_start[e]..self.edge_start[e + 1]];
+            match hs.len() {
+                1 => {
+                    ring.vertices.push(prev);
+                    break;
+                }
+                2 => {
+                    let twin = if hs[0] == h_in { hs[1] } else { hs[0] };
+                    if self.he_from(twin) != v {
+                        return None;
+                    }
+                    f = twin / 3;
+                    if f == start {
+                        break;
+                    }
+                    ring.vertices.push(prev);
+                }
+                _ => return None,
+            }
+            if ring.faces.len() > faces.len() {
+                return None;
+            }
+        }
+        // Every face at v must be in the one fan, with no boundary met on a closed ring.
+        (ring.faces.len() == faces.len() && ring.closed != (ring.vertices.len() > ring.faces.len()))
+            .then_some(ring)
     }
 
     /// True when every component is closed (no boundary, no non-manifold edge).
@@ -950,9 +1036,77 @@ mod tests {
                     assert_eq!(topo.edges[e], [a.min(b), a.max(b)], "round {round}");
                 }
             }
+            for v in 0..nv {
+                if let Some(r) = topo.ordered_ring(v) {
+                    assert_eq!(r.faces.len(), topo.vertex_faces(v).len());
+                    assert!(r.faces.iter().all(|&f| t[f].contains(&v)));
+                }
+            }
             let parts: usize = topo.parts.iter().map(|p| p.len()).sum();
             assert_eq!(parts, topo.components.len());
         }
+    }
+
+    #[test]
+    fn ordered_rings_turn_counter_clockwise() {
+        let g = grid(2, 2);
+        let t = Topology::new(&g);
+        // Interior vertex 4 at (1, 1): six faces; the angles between consecutive neighbours
+        // sum to +2π when walked counter-clockwise.
+        let r = t.ordered_ring(4).unwrap();
+        assert!(r.closed);
+        assert_eq!((r.vertices.len(), r.faces.len()), (6, 6));
+        let ang = |w: usize| {
+            let d = g.vertices[w] - g.vertices[4];
+            d.y.atan2(d.x)
+        };
+        let mut sum = 0.0;
+        for i in 0..6 {
+            let mut d = ang(r.vertices[(i + 1) % 6]) - ang(r.vertices[i]);
+            if d < -std::f64::consts::PI {
+                d += std::f64::consts::TAU;
+            }
+            assert!(d > 0.0, "counter-clockwise step");
+            sum += d;
+        }
+        assert!((sum - std::f64::consts::TAU).abs() < 1e-12);
+        // Face i lies between ring vertices i and i + 1.
+        for i in 0..6 {
+            let f = g.triangles[r.faces[i]];
+            assert!(f.contains(&r.vertices[i]) && f.contains(&r.vertices[(i + 1) % 6]));
+        }
+        // Corner vertex 0: an open ring 1 -> 4 -> 3 over two faces.
+        let r = t.ordered_ring(0).unwrap();
+        assert!(!r.closed);
+        assert_eq!(r.vertices, vec![1, 4, 3]);
+        // Tetrahedron: closed rings of 3.
+        let t = Topology::new(&tetrahedron());
+        for v in 0..4 {
+            let r = t.ordered_ring(v).unwrap();
+            assert!(r.closed && r.vertices.len() == 3);
+        }
+        // Face 0 = [0, 2, 1]: across edge 0-2 lies face 3 = [2, 0, 3], across 2-1 face 2.
+        assert_eq!(t.face_neighbor(0, 0), Some(3));
+        assert_eq!(t.face_neighbor(0, 1), Some(2));
+        assert_eq!(t.face_neighbor(0, 2), Some(1));
+    }
+
+    #[test]
+    fn no_ring_at_a_pinch() {
+        let m = mesh(
+            &[
+                [0., 0., 0.],
+                [1., 0., 0.],
+                [1., 1., 0.],
+                [-1., 0., 0.],
+                [-1., -1., 0.],
+            ],
+            &[[0, 1, 2], [0, 3, 4]],
+        );
+        let t = Topology::new(&m);
+        assert_eq!(t.ordered_ring(0), None);
+        assert_eq!(t.ordered_ring(1).map(|r| r.vertices), Some(vec![2, 0]));
+        assert_eq!(t.face_neighbor(0, 0), None);
     }
 
     #[test]
