@@ -3,5 +3,6 @@
 
 pub mod profile;
 pub mod program;
+pub mod serial;
 
 pub use profile::{Profile, ProfileError};
