@@ -50,3 +50,6 @@ impl Mesh {
             .sum()
     }
 }
+
+pub mod decimate;
+pub mod remesh;
