@@ -319,6 +319,8 @@ fn scan_obj(text: &str, name: &str) -> Result<ObjScan, MeshError> {
     let mut forward: Vec<(usize, i64)> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let lineno = i + 1;
+        // A `#` starts a comment, also after data.
+        let line = line.split('#').next().unwrap_or("");
         let mut words = line.split_whitespace();
         let Some(key) = words.next() else { continue };
         match key {
@@ -380,7 +382,7 @@ fn scan_obj(text: &str, name: &str) -> Result<ObjScan, MeshError> {
                 scan.filtered.push('\n');
             }
             "l" => scan.polylines += 1,
-            k if k.starts_with('#') || OBJ_SKIPPED.contains(&k) => {}
+            k if OBJ_SKIPPED.contains(&k) => {}
             k => {
                 if scan.first_unknown.is_none() {
                     scan.first_unknown = Some((lineno, k.chars().take(20).collect()));
@@ -403,6 +405,7 @@ fn scan_obj(text: &str, name: &str) -> Result<ObjScan, MeshError> {
 /// coordinates are not finite; used to locate what tobj or the finiteness check rejected.
 fn find_bad_obj_vertex(text: &str, name: &str) -> Option<MeshError> {
     for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("");
         let mut words = line.split_whitespace();
         if words.next() != Some("v") {
             continue;
@@ -939,7 +942,7 @@ mod tests {
 
     #[test]
     fn obj_groups_merge_and_share_vertices() {
-        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\ng a\nf 1 3 2\nf 1 2 4\ng b\nusemtl x\nf 2 3 4\no c\nf -2 -4 -1\n";
+        let text = "v 0 0 0\nv 1 0 0 # x\nv 0 1 0\nv 0 0 1\ng a\nf 1 3 2#c\nf 1 2 4\ng b\nusemtl x\nf 2 3 4\no c\nf -2 -4 -1\n";
         let l = obj(text).unwrap();
         assert_eq!(
             l.mesh.vertices.len(),
