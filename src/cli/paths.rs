@@ -1,16 +1,189 @@
-//! `wireart paths` (not implemented yet).
+//! `wireart paths NETWORK -o paths.obj|paths.json [--composer euler|milp] [--max-length L]
+//! [--size MM] [--time-limit S] [--json]`: split a wire network into the fewest continuous
+//! wires and print one line per wire (or JSON).
 
+use super::exit::{Exit, WithExit};
 use super::Ctx;
+use anyhow::Context as _;
+use serde_json::json;
+use std::path::PathBuf;
+use wireart::network::WireNetwork;
+use wireart::paths::{self, io::known_format, Composer, Length, PathError, PathOptions};
+
+/// Which composer builds the paths.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ComposerArg {
+    /// Straightest transitions and cycle splicing; provably fewest paths, fast.
+    Euler,
+    /// The mTSP integer program of Yeh et al. 2022 (slow; for comparison).
+    Milp,
+}
 
 /// Arguments of `wireart paths`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Inputs.
-    inputs: Vec<std::path::PathBuf>,
+    /// The wire network (`.json` or `.obj` polylines).
+    pub network: PathBuf,
+    /// Output paths: `.obj` (one polyline per wire) or `.json`.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Composer.
+    #[arg(long, value_enum, default_value_t = ComposerArg::Euler)]
+    pub composer: ComposerArg,
+    /// Split wires longer than this: model units (`250`) or millimetres (`300mm`, scaled with
+    /// `--size`). Cuts at a junction when possible, else at a point.
+    #[arg(long, value_name = "LENGTH")]
+    pub max_length: Option<String>,
+    /// Size of the model's largest bounding-box side in mm (the scale `plan` uses), for
+    /// `--max-length ...mm`.
+    #[arg(long, value_name = "MM", default_value_t = 150.0)]
+    pub size: f64,
+    /// MILP time limit in seconds.
+    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    pub time_limit: f64,
+    /// MILP: solve the paper's model only, without the extra valid inequalities.
+    #[arg(long)]
+    pub milp_no_cuts: bool,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Run `wireart paths`.
-pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let _ = args.inputs;
-    anyhow::bail!("`wireart paths` is not implemented yet")
+pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    if !known_format(&args.output) {
+        return Err(anyhow::anyhow!(
+            "{}: unknown paths format; use a .json or .obj file name",
+            args.output.display()
+        ))
+        .exit_code(Exit::Input);
+    }
+    if !(args.size.is_finite() && args.size > 0.0) {
+        return Err(anyhow::anyhow!("--size must be a positive number of mm")).exit_code(Exit::Input);
+    }
+    let net = WireNetwork::read(&args.network).exit_code(Exit::Input)?;
+    let max_length = match &args.max_length {
+        Some(s) => Some(
+            s.parse::<Length>()
+                .map_err(|e| anyhow::anyhow!("--max-length: {e}"))
+                .exit_code(Exit::Input)?
+                .to_units(&net, args.size),
+        ),
+        None => None,
+    };
+    let opts = PathOptions {
+        composer: match args.composer {
+            ComposerArg::Euler => Composer::Euler,
+            ComposerArg::Milp => Composer::Milp,
+        },
+        max_length,
+        time_limit_s: args.time_limit,
+        milp_cuts: !args.milp_no_cuts,
+        ..PathOptions::default()
+    };
+    let t0 = std::time::Instant::now();
+    let ps = match paths::decompose(&net, &opts) {
+        Ok(ps) => ps,
+        Err(e) => {
+            let code = match e {
+                PathError::TimeLimit { .. } | PathError::Solver { .. } => Exit::Check,
+                _ => Exit::Input,
+            };
+            return Err(e)
+                .with_context(|| args.network.display().to_string())
+                .exit_code(code);
+        }
+    };
+    let secs = t0.elapsed().as_secs_f64();
+    ps.write(&args.output, ctx.force).exit_code(Exit::Output)?;
+
+    let stats = ps.stats();
+    let meta = &ps.meta;
+    let count = ps.paths.len();
+    let bound = meta.get("bound").and_then(|v| v.as_u64()).unwrap_or(0);
+    let hit = meta
+        .get("time_limit_hit")
+        .and_then(|v| v.as_bool())
+        .unwrap_or(false);
+    let split = meta
+        .get("split_paths")
+        .and_then(|v| v.as_u64())
+        .unwrap_or(0);
+    let added = meta
+        .get("pieces_added")
+        .and_then(|v| v.as_u64())
+        .unwrap_or(0);
+    if hit {
+        eprintln!(
+            "wireart: milp: time limit hit ({} s); the solver's best solution is used and may not be minimal",
+            args.time_limit
+        );
+    }
+    if args.json {
+        let rows: Vec<_> = ps
+            .paths
+            .iter()
+            .zip(&stats)
+            .enumerate()
+            .map(|(i, (p, s))| {
+                json!({
+                    "path": i,
+                    "curves": s.curves,
+                    "closed": p.closed,
+                    "length": s.length,
+                    "max_turn_deg": s.max_turn_deg,
+                    "sum_turn_deg": s.sum_turn_deg,
+                })
+            })
+            .collect();
+        let doc = json!({
+            "network": args.network.display().to_string(),
+            "output": args.output.display().to_string(),
+            "composer": opts.composer.name(),
+            "count": count,
+            "bound": bound,
+            "time_limit_hit": hit,
+            "max_length": max_length,
+            "split_paths": split,
+            "pieces_added": added,
+            "total_length": ps.total_length(),
+            "seconds": secs,
+            "paths": rows,
+        });
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+        return Ok(());
+    }
+    if ctx.quiet {
+        return Ok(());
+    }
+    println!(
+        "{:>5} {:>7} {:>6} {:>12} {:>10} {:>10}",
+        "path", "curves", "closed", "length", "max turn", "sum turn"
+    );
+    for (i, (p, s)) in ps.paths.iter().zip(&stats).enumerate() {
+        println!(
+            "{:>5} {:>7} {:>6} {:>12.4} {:>9.1}° {:>9.1}°",
+            i,
+            s.curves,
+            if p.closed { "yes" } else { "no" },
+            s.length,
+            s.max_turn_deg,
+            s.sum_turn_deg
+        );
+    }
+    println!(
+        "{count} paths (lower bound {bound}, composer {}{}), total length {:.4}, {:.3} s -> {}",
+        opts.composer.name(),
+        if hit { ", time limit hit" } else { "" },
+        ps.total_length(),
+        secs,
+        args.output.display()
+    );
+    if let Some(l) = max_length {
+        println!(
+            "--max-length {l:.4} units: {split} path(s) were longer and were split into {} more piece(s)",
+            added
+        );
+    }
+    Ok(())
 }

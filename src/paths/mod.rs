@@ -603,7 +603,7 @@ impl WirePath {
             curves: self.curves.len(),
             length: self.length(),
             max_turn_deg: turns.iter().copied().fold(0.0, f64::max).to_degrees(),
-            sum_turn_deg: turns.iter().sum::<f64>().to_degrees(),
+            sum_turn_deg: turns.iter().fold(0.0, |a, b| a + b).to_degrees(),
         }
     }
 }
