@@ -21,7 +21,11 @@ fn grid(n: usize) -> WireNetwork {
         for x in 0..n {
             let q = Point3::new(x as f64, y as f64, 0.0);
             if x + 1 < n {
-                polys.push(vec![q, q + nalgebra::Vector3::new(0.5, 0.05, 0.0), q + nalgebra::Vector3::x()]);
+                polys.push(vec![
+                    q,
+                    q + nalgebra::Vector3::new(0.5, 0.05, 0.0),
+                    q + nalgebra::Vector3::x(),
+                ]);
             }
             if y + 1 < n {
                 polys.push(vec![q, q + nalgebra::Vector3::y()]);
@@ -90,7 +94,15 @@ fn json_report_and_milp_agree_on_the_count() {
     for composer in ["euler", "milp"] {
         let out = format!("{composer}.json");
         let o = wireart(
-            &["paths", "r.obj", "-o", &out, "--composer", composer, "--json"],
+            &[
+                "paths",
+                "r.obj",
+                "-o",
+                &out,
+                "--composer",
+                composer,
+                "--json",
+            ],
             dir.path(),
         );
         assert!(o.status.success(), "{}", stderr(&o));
@@ -98,7 +110,10 @@ fn json_report_and_milp_agree_on_the_count() {
         assert_eq!(j["composer"], composer);
         assert_eq!(j["time_limit_hit"], false);
         assert_eq!(j["count"], j["bound"]);
-        assert_eq!(j["paths"].as_array().unwrap().len() as u64, j["count"].as_u64().unwrap());
+        assert_eq!(
+            j["paths"].as_array().unwrap().len() as u64,
+            j["count"].as_u64().unwrap()
+        );
         counts.push(j["count"].as_u64().unwrap());
     }
     assert_eq!(counts[0], counts[1]);
@@ -111,12 +126,26 @@ fn max_length_in_mm_splits_and_says_so() {
     // A 10-unit chain of 10 curves; --size 100 makes 1 unit = 10 mm, so 35mm = 3.5 units.
     let net = WireNetwork::from_polylines(
         (0..10)
-            .map(|i| vec![Point3::new(i as f64, 0.0, 0.0), Point3::new(i as f64 + 1.0, 0.0, 0.0)])
+            .map(|i| {
+                vec![
+                    Point3::new(i as f64, 0.0, 0.0),
+                    Point3::new(i as f64 + 1.0, 0.0, 0.0),
+                ]
+            })
             .collect(),
     );
     write_net(dir.path(), "c.json", &net);
     let o = wireart(
-        &["paths", "c.json", "-o", "p.json", "--max-length", "35mm", "--size", "100"],
+        &[
+            "paths",
+            "c.json",
+            "-o",
+            "p.json",
+            "--max-length",
+            "35mm",
+            "--size",
+            "100",
+        ],
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -131,9 +160,16 @@ fn max_length_in_mm_splits_and_says_so() {
 fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("bad.obj"), "v 0 0 0\nv 1 0 0\nl 1\n").unwrap();
-    std::fs::write(dir.path().join("mesh.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
-    std::fs::write(dir.path().join("empty.json"), "{\"version\":1,\"nodes\":[],\"curves\":[]}")
-        .unwrap();
+    std::fs::write(
+        dir.path().join("mesh.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("empty.json"),
+        "{\"version\":1,\"nodes\":[],\"curves\":[]}",
+    )
+    .unwrap();
     for (input, needle) in [
         ("bad.obj", "bad.obj:3:"),
         ("mesh.obj", "looks like a mesh"),
@@ -153,7 +189,17 @@ fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("unknown paths format"));
     assert!(!dir.path().join("out.txt").exists());
-    let o = wireart(&["paths", "g.json", "-o", "o.obj", "--max-length", "12 inches"], dir.path());
+    let o = wireart(
+        &[
+            "paths",
+            "g.json",
+            "-o",
+            "o.obj",
+            "--max-length",
+            "12 inches",
+        ],
+        dir.path(),
+    );
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("--max-length"), "{}", stderr(&o));
     assert!(!dir.path().join("o.obj").exists());
@@ -161,8 +207,14 @@ fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
     std::fs::write(dir.path().join("keep.obj"), "old").unwrap();
     let o = wireart(&["paths", "g.json", "-o", "keep.obj"], dir.path());
     assert_eq!(o.status.code(), Some(4));
-    assert_eq!(std::fs::read_to_string(dir.path().join("keep.obj")).unwrap(), "old");
-    let o = wireart(&["paths", "g.json", "-o", "keep.obj", "--force"], dir.path());
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("keep.obj")).unwrap(),
+        "old"
+    );
+    let o = wireart(
+        &["paths", "g.json", "-o", "keep.obj", "--force"],
+        dir.path(),
+    );
     assert!(o.status.success());
     assert!(PathSet::read(&dir.path().join("keep.obj")).is_ok());
 }
@@ -173,8 +225,15 @@ fn milp_reports_its_time_limit() {
     write_net(dir.path(), "g.json", &random_network(60, 3));
     let o = wireart(
         &[
-            "paths", "g.json", "-o", "p.json", "--composer", "milp", "--milp-no-cuts",
-            "--time-limit", "0.3",
+            "paths",
+            "g.json",
+            "-o",
+            "p.json",
+            "--composer",
+            "milp",
+            "--milp-no-cuts",
+            "--time-limit",
+            "0.3",
         ],
         dir.path(),
     );

@@ -59,7 +59,8 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         .exit_code(Exit::Input);
     }
     if !(args.size.is_finite() && args.size > 0.0) {
-        return Err(anyhow::anyhow!("--size must be a positive number of mm")).exit_code(Exit::Input);
+        return Err(anyhow::anyhow!("--size must be a positive number of mm"))
+            .exit_code(Exit::Input);
     }
     let net = WireNetwork::read(&args.network).exit_code(Exit::Input)?;
     let max_length = match &args.max_length {

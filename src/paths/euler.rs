@@ -204,8 +204,8 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
         }
     }
     // Final pass: at every node, join every remaining cycle to the node's first group.
-    for v in 0..node_trans.len() {
-        let mut list: Vec<usize> = node_trans[v].iter().copied().filter(|&t| st.alive[t]).collect();
+    for slot in node_trans.iter_mut() {
+        let mut list: Vec<usize> = slot.iter().copied().filter(|&t| st.alive[t]).collect();
         let mut k = 1;
         while k < list.len() {
             let (anchor, t) = (list[0], list[k]);
@@ -218,7 +218,7 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
             }
             k += 1;
         }
-        node_trans[v] = list;
+        *slot = list;
     }
 
     // Step 4: trace the circuits, cutting at the virtual links.
@@ -250,7 +250,13 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
     for ts in &node_trans {
         for &t in ts {
             let (a, b) = st.trans[t];
-            let h = if a == VIRT { b } else if b == VIRT { a } else { continue };
+            let h = if a == VIRT {
+                b
+            } else if b == VIRT {
+                a
+            } else {
+                continue;
+            };
             if !used[h] {
                 let tr = walk(h, &mut used);
                 let key = tr.uses.iter().map(|u| u.curve).min().unwrap_or(0);

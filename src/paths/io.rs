@@ -90,8 +90,8 @@ impl PathSet {
             path: source_name.to_string(),
             msg,
         };
-        let j: JsonPathSet = serde_json::from_str(text)
-            .map_err(|e| bad(format!("not a paths JSON file: {e}")))?;
+        let j: JsonPathSet =
+            serde_json::from_str(text).map_err(|e| bad(format!("not a paths JSON file: {e}")))?;
         if j.version != 1 {
             return Err(bad(format!(
                 "version {} is not supported (expected 1)",

@@ -37,8 +37,8 @@
 use super::{CurveUse, Geometry, PathError, PathOptions, Trail};
 use crate::network::WireNetwork;
 use good_lp::{
-    variable, Expression, ProblemVariables, ResolutionError, Solution, SolutionStatus,
-    SolverModel, Variable, WithTimeLimit,
+    variable, Expression, ProblemVariables, ResolutionError, Solution, SolutionStatus, SolverModel,
+    Variable, WithTimeLimit,
 };
 use std::collections::HashMap;
 use std::sync::mpsc;
@@ -119,7 +119,10 @@ fn build_model(net: &WireNetwork, geo: &Geometry, hs: &[usize], mu: f64, cuts: b
     // (10) transitions only between endpoints of different curves at the same node.
     let mut at_node: HashMap<usize, Vec<usize>> = HashMap::new();
     for (i, &h) in hs.iter().enumerate() {
-        at_node.entry(Geometry::node_of(net, h)).or_default().push(i);
+        at_node
+            .entry(Geometry::node_of(net, h))
+            .or_default()
+            .push(i);
     }
     let mut nodes: Vec<usize> = at_node.keys().copied().collect();
     nodes.sort_unstable();
@@ -162,8 +165,12 @@ fn build_model(net: &WireNetwork, geo: &Geometry, hs: &[usize], mu: f64, cuts: b
     let in_sum: Expression = to_depot.iter().map(|&x| Expression::from(x)).sum();
     cons.push((out_sum - in_sum).eq(0.0));
     // (5) one arc in and one arc out of every endpoint.
-    let mut ins: Vec<Expression> = (0..hs.len()).map(|i| Expression::from(from_depot[i])).collect();
-    let mut outs: Vec<Expression> = (0..hs.len()).map(|i| Expression::from(to_depot[i])).collect();
+    let mut ins: Vec<Expression> = (0..hs.len())
+        .map(|i| Expression::from(from_depot[i]))
+        .collect();
+    let mut outs: Vec<Expression> = (0..hs.len())
+        .map(|i| Expression::from(to_depot[i]))
+        .collect();
     let mut linked: HashMap<(usize, usize), Variable> = HashMap::new();
     for &(i, j, x) in &arcs {
         if i != DEPOT && j != DEPOT {

@@ -681,7 +681,10 @@ fn split_path(path: WirePath, max: f64) -> Vec<WirePath> {
             (path.points[j], Some(j))
         } else {
             let t = (s - cum[j - 1]) / (cum[j] - cum[j - 1]);
-            (path.points[j - 1] + (path.points[j] - path.points[j - 1]) * t, None)
+            (
+                path.points[j - 1] + (path.points[j] - path.points[j - 1]) * t,
+                None,
+            )
         }
     };
     let mut pieces = Vec::with_capacity(cuts.len() - 1);

@@ -96,7 +96,8 @@ pub fn random_network(curves: usize, seed: u64) -> WireNetwork {
         net.curves.push(Curve { a, b, points });
     }
     net.drop_unused_nodes();
-    net.meta.insert("generator".into(), "paths::random_network".into());
+    net.meta
+        .insert("generator".into(), "paths::random_network".into());
     net.meta.insert("seed".into(), seed.into());
     net
 }

@@ -16,7 +16,9 @@ fn net(polys: Vec<Vec<Point3>>) -> WireNetwork {
 
 /// A straight polyline from `a` to `b` with `k` segments (dense, like real networks).
 fn seg(a: Point3, b: Point3, k: usize) -> Vec<Point3> {
-    (0..=k).map(|i| a + (b - a) * (i as f64 / k as f64)).collect()
+    (0..=k)
+        .map(|i| a + (b - a) * (i as f64 / k as f64))
+        .collect()
 }
 
 pub(crate) fn single_curve() -> WireNetwork {
@@ -145,7 +147,13 @@ pub(crate) fn self_loop() -> WireNetwork {
     n.curves.push(Curve {
         a: 0,
         b: 0,
-        points: vec![p(0., 0., 0.), p(1., 1., 0.), p(2., 0., 0.), p(1., -1., 0.), p(0., 0., 0.)],
+        points: vec![
+            p(0., 0., 0.),
+            p(1., 1., 0.),
+            p(2., 0., 0.),
+            p(1., -1., 0.),
+            p(0., 0., 0.),
+        ],
     });
     n.validate("self loop").unwrap();
     n
@@ -230,7 +238,10 @@ pub(crate) fn check(name: &str, net: &WireNetwork, ps: &PathSet) {
         for pn in &path.nodes {
             assert_eq!(path.points[pn.point], net.nodes[pn.node], "{name} path {k}");
         }
-        assert_eq!(path.nodes.len(), path.curves.len() + usize::from(path.nodes[0].point == 0));
+        assert_eq!(
+            path.nodes.len(),
+            path.curves.len() + usize::from(path.nodes[0].point == 0)
+        );
     }
     assert!(used.iter().all(|&u| u == 1), "{name}: curve uses {used:?}");
 }
@@ -280,9 +291,17 @@ fn grid_goes_straight_through_every_crossing() {
         for pn in &path.nodes {
             let i = pn.point;
             if deg[pn.node] == 4 {
-                assert!(i > 0 && i + 1 < path.points.len(), "a path ends at a crossing");
+                assert!(
+                    i > 0 && i + 1 < path.points.len(),
+                    "a path ends at a crossing"
+                );
                 let a = super::turn_at(&path.points, i, s, 0, path.points.len() - 1);
-                assert!(a.to_degrees() < 1e-6, "turn {} at node {}", a.to_degrees(), pn.node);
+                assert!(
+                    a.to_degrees() < 1e-6,
+                    "turn {} at node {}",
+                    a.to_degrees(),
+                    pn.node
+                );
                 crossings += 1;
             }
         }
@@ -300,7 +319,11 @@ fn grid_goes_straight_through_every_crossing() {
 fn star_leaves_spikes_straight_where_it_can() {
     // Five spikes at 72°: the best pairings turn by 36° (spikes two apart).
     let ps = decompose(&star5(), &PathOptions::default()).unwrap();
-    let max = ps.stats().iter().map(|s| s.max_turn_deg).fold(0.0, f64::max);
+    let max = ps
+        .stats()
+        .iter()
+        .map(|s| s.max_turn_deg)
+        .fold(0.0, f64::max);
     assert!((max - 36.0).abs() < 1e-6, "max turn {max}");
 }
 
@@ -356,7 +379,11 @@ fn max_length_splits_at_junctions_then_at_points() {
     assert!((lens[0] - 4.0).abs() < 1e-9 && (lens[1] - 4.0).abs() < 1e-9);
     assert!((lens[2] - 2.0).abs() < 1e-9);
     assert_eq!(ps.paths[1].points[0], p(4., 0., 0.));
-    assert!(ps.paths.iter().all(|q| q.curves == vec![CurveUse { curve: 0, reversed: false }]));
+    assert!(ps.paths.iter().all(|q| q.curves
+        == vec![CurveUse {
+            curve: 0,
+            reversed: false
+        }]));
 }
 
 #[test]
@@ -426,7 +453,10 @@ fn obj_round_trip_reconstructs_junctions() {
                     > 1 + usize::from(a.closed && q.point == 0);
                 let end = !a.closed && (q.point == 0 || q.point == a.points.len() - 1);
                 if shared || end {
-                    assert!(b.nodes.iter().any(|x| x.point == q.point), "{name}: lost node");
+                    assert!(
+                        b.nodes.iter().any(|x| x.point == q.point),
+                        "{name}: lost node"
+                    );
                 }
             }
         }
@@ -435,8 +465,15 @@ fn obj_round_trip_reconstructs_junctions() {
     let ps = decompose(&star5(), &PathOptions::default()).unwrap();
     let back = PathSet::from_obj_str(&ps.to_obj_string(), "s.obj").unwrap();
     assert_eq!(back.nodes.len(), 6);
-    let centre = back.nodes.iter().position(|q| q.coords.norm() < 1e-12).unwrap();
-    assert!(back.paths.iter().all(|x| x.nodes.iter().any(|n| n.node == centre)));
+    let centre = back
+        .nodes
+        .iter()
+        .position(|q| q.coords.norm() < 1e-12)
+        .unwrap();
+    assert!(back
+        .paths
+        .iter()
+        .all(|x| x.nodes.iter().any(|n| n.node == centre)));
 }
 
 #[test]
@@ -464,22 +501,4 @@ fn milp_model_has_only_allowed_arcs() {
     assert_eq!(sizes.len(), 1);
     assert_eq!(sizes[0].arcs, 48 + 24 + 48);
     assert_eq!(sizes[0].orders, 24);
-}
-
-#[test]
-#[ignore]
-fn tmp_milp_timing() {
-    let opts = PathOptions {
-        composer: Composer::Milp,
-        time_limit_s: 20.0,
-        ..PathOptions::default()
-    };
-    let mut nets = all();
-    nets.push(("random 12", random::random_network(12, 5), 0));
-    nets.push(("random 20", random::random_network(20, 5), 0));
-    for (name, net, _) in nets {
-        let t = std::time::Instant::now();
-        let m = decompose(&net, &opts);
-        eprintln!("{name}: {:?} {:?}", t.elapsed(), m.map(|m| (m.paths.len(), m.meta["time_limit_hit"].clone())));
-    }
 }
