@@ -5,6 +5,7 @@
 
 mod mesh;
 mod paths;
+mod sheet;
 mod table;
 
 use std::path::PathBuf;
@@ -33,6 +34,9 @@ fn main() {
     }
     if bench.wants("paths") {
         paths::run(&mut bench);
+    }
+    if bench.wants("sheet") {
+        sheet::run(&mut bench);
     }
     let _ = &mut bench;
     bench.print();
