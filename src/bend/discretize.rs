@@ -20,7 +20,8 @@
 //!    removed; a straight between tangent points shorter than the minimum (interior) or negative
 //!    (ends), |C_{k+1} − C_k| − t_k − t_{k+1} < s_min, is resolved by merging its two corners
 //!    (smooth) or removing the weaker one (sharp); a bend over the maximum is split into two
-//!    corners at arclength s ± a, a = (s_min + 2R·tan(θ/4)) / (2·cos(θ/2)), each turning ≈ θ/2.
+//!    corners at arclength s ± a, a = (s_min + 2R·tan(θ/4)) / (2·cos(θ/2)), each turning ≈ θ/2,
+//!    or, without room on the legs, removed when that lowers the largest bend around it.
 //! 4. **Refinement**: the span (stretch between two corners) with the largest deviation gets a
 //!    new corner at its worst target point, if every straight stays legal and the deviation of
 //!    the affected spans drops; repeated until every span is within tolerance or no split helps.
@@ -347,6 +348,18 @@ fn enforce(w: &Work, cs: &mut Vec<usize>, p: &Params) -> bool {
                     *cs = trial;
                     continue;
                 }
+            }
+            // No room to split: drop the corner when that lowers the largest bend around it
+            // (the deviation it costs is measured and reported).
+            let mut trial = cs.clone();
+            trial.remove(k);
+            let th2 = angles(w, &trial);
+            let around = th2[k.saturating_sub(1)..=k.min(trial.len() - 1)]
+                .iter()
+                .fold(0.0f64, |a, &b| a.max(b));
+            if around < t - 1e-9 {
+                *cs = trial;
+                continue;
             }
             gave_up.insert(c);
             continue;

@@ -1,16 +1,103 @@
-//! `wireart plan` (not implemented yet).
+//! `wireart plan PATHS --profile P [--size MM] [--pitch MM] [--tolerance MM] -o plan.json`:
+//! turn paths into a bend plan for a machine profile and print a per-wire summary.
 
+use super::exit::{Exit, WithExit};
 use super::Ctx;
+use std::path::PathBuf;
+use wireart::bend::{plan, PlanError, PlanOptions};
+use wireart::machine::profile::Profile;
+use wireart::paths::PathSet;
 
 /// Arguments of `wireart plan`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Inputs.
-    inputs: Vec<std::path::PathBuf>,
+    /// The paths (paths.json or paths.obj from `wireart paths`).
+    pub paths: PathBuf,
+    /// Machine profile: a bundled name (`wireart profiles`) or a .toml file.
+    #[arg(long, short = 'p', value_name = "NAME|FILE")]
+    pub profile: String,
+    /// Scale the model so its largest bounding-box side is this many mm.
+    #[arg(long, value_name = "MM", default_value_t = 150.0)]
+    pub size: f64,
+    /// Corner spacing along smooth curves, mm (default: from the profile).
+    #[arg(long, value_name = "MM")]
+    pub pitch: Option<f64>,
+    /// Largest allowed distance between the bent wire and the path, mm.
+    #[arg(long, value_name = "MM", default_value_t = 0.5)]
+    pub tolerance: f64,
+    /// Write the plan even when a wire breaks the machine's limits (they become warnings).
+    #[arg(long)]
+    pub allow_violations: bool,
+    /// The plan file to write.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
 }
 
 /// Run `wireart plan`.
-pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let _ = args.inputs;
-    anyhow::bail!("`wireart plan` is not implemented yet")
+pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
+    let limits = profile.limits();
+    let paths = PathSet::read(&args.paths).exit_code(Exit::Input)?;
+    let opts = PlanOptions {
+        size_mm: args.size,
+        pitch_mm: args.pitch,
+        tolerance_mm: args.tolerance,
+        allow_violations: args.allow_violations,
+        ..PlanOptions::default()
+    };
+    let source = args.paths.display().to_string();
+    let result = plan(&paths, &opts, &limits);
+    let bend_plan = match result {
+        Ok(p) => p,
+        Err(e) => {
+            let code = match e {
+                PlanError::Limits(_) => Exit::Check,
+                PlanError::Output(_) => Exit::Output,
+                _ => Exit::Input,
+            };
+            return Err(anyhow::anyhow!("{source}: {e}")).exit_code(code);
+        }
+    };
+    bend_plan
+        .write(&args.output, ctx.force)
+        .map_err(|e| match e {
+            PlanError::Output(o) => anyhow::Error::new(o),
+            other => anyhow::Error::new(other),
+        })?;
+    if !ctx.quiet {
+        let pitch = args
+            .pitch
+            .unwrap_or_else(|| PlanOptions::default_pitch(&limits));
+        println!(
+            "{}: {} wire(s) for profile {} (size {} mm, pitch {:.2} mm, tolerance {} mm)",
+            args.output.display(),
+            bend_plan.wires.len(),
+            profile.name(),
+            args.size,
+            pitch,
+            args.tolerance
+        );
+        println!(
+            "{:>5} {:>6} {:>14} {:>10} {:>13} {:>8}",
+            "wire", "bends", "developed mm", "cut mm", "deviation mm", "joints"
+        );
+        for (i, w) in bend_plan.wires.iter().enumerate() {
+            let bends = w.steps.iter().filter(|s| s.bend_deg != 0.0).count();
+            println!(
+                "{:>5} {:>6} {:>14.1} {:>10.1} {:>13.3} {:>8}",
+                i + 1,
+                bends,
+                w.developed_length_mm,
+                w.cut_length_mm,
+                w.deviation_mm,
+                w.joints.len()
+            );
+        }
+        for (i, w) in bend_plan.wires.iter().enumerate() {
+            for m in &w.warnings {
+                println!("warning: wire {}: {m}", i + 1);
+            }
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,225 @@
+//! `wireart plan` end to end: paths files written in a temporary directory (or made from the
+//! example models with `generate` and `paths`), run through the binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use wireart::bend::BendPlan;
+
+fn wireart(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wireart"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run wireart")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn model(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/models")
+        .join(name)
+}
+
+/// The chair polyline of the oracle tests as an OBJ paths file.
+fn chair(dir: &Path) -> PathBuf {
+    let p = dir.join("chair.obj");
+    std::fs::write(
+        &p,
+        "v 0 0 0\nv 30 0 0\nv 30 30 0\nv 30 30 30\nv 60 30 30\nl 1 2 3 4 5\n",
+    )
+    .unwrap();
+    p
+}
+
+#[test]
+fn chair_plan_has_the_hand_worked_feeds() {
+    let dir = tempfile::tempdir().unwrap();
+    chair(dir.path());
+    let o = wireart(
+        &[
+            "plan",
+            "chair.obj",
+            "--profile",
+            "grbl",
+            "--size",
+            "60",
+            "-o",
+            "plan.json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("1 wire(s) for profile grbl"), "{out}");
+    assert!(out.contains("exceeds the tolerance"), "{out}");
+    let plan = BendPlan::read(&dir.path().join("plan.json")).unwrap();
+    assert_eq!(plan.profile, "grbl");
+    let w = &plan.wires[0];
+    let feeds: Vec<f64> = w.steps.iter().map(|s| s.feed_mm).collect();
+    assert_eq!(feeds, vec![27.2, 24.4, 24.4, 27.2]);
+    assert_eq!(w.developed_length_mm, 116.3947);
+    // grbl: grip 30 + tail 10; springback 1.06·θ + 2.
+    assert_eq!(w.cut_length_mm, 156.3947);
+    assert_eq!(w.steps[1].commanded_bend_deg, 97.4);
+    let text = std::fs::read_to_string(dir.path().join("plan.json")).unwrap();
+    assert!(
+        text.contains("\"feed_mm\": 24.4000, \"rotate_deg\": 90.000"),
+        "{text}"
+    );
+    // Same input, same bytes; no overwrite without --force.
+    let o = wireart(
+        &[
+            "plan",
+            "chair.obj",
+            "--profile",
+            "grbl",
+            "--size",
+            "60",
+            "-o",
+            "plan.json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    let o = wireart(
+        &[
+            "--force",
+            "-q",
+            "plan",
+            "chair.obj",
+            "-p",
+            "grbl",
+            "--size",
+            "60",
+            "-o",
+            "plan.json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("plan.json")).unwrap(),
+        text
+    );
+}
+
+#[test]
+fn limits_fail_with_exit_3_unless_allowed() {
+    let dir = tempfile::tempdir().unwrap();
+    chair(dir.path());
+    let o = wireart(
+        &["plan", "chair.obj", "--profile", "planar", "-o", "p.json"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(3));
+    let e = stderr(&o);
+    assert!(
+        e.contains("chair.obj: wire 1: the wire is not planar"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(!dir.path().join("p.json").exists());
+    let o = wireart(
+        &[
+            "plan",
+            "chair.obj",
+            "--profile",
+            "planar",
+            "--allow-violations",
+            "-o",
+            "p.json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan = BendPlan::read(&dir.path().join("p.json")).unwrap();
+    assert!(plan.wires[0]
+        .warnings
+        .iter()
+        .any(|w| w.starts_with("violation: wire 1")));
+}
+
+#[test]
+fn bad_inputs_exit_1_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    chair(dir.path());
+    for (args, want) in [
+        (
+            vec!["plan", "missing.obj", "-p", "grbl", "-o", "p.json"],
+            "missing.obj",
+        ),
+        (
+            vec!["plan", "chair.obj", "-p", "no-such-bender", "-o", "p.json"],
+            "no-such-bender",
+        ),
+        (
+            vec![
+                "plan",
+                "chair.obj",
+                "-p",
+                "grbl",
+                "--tolerance",
+                "0",
+                "-o",
+                "p.json",
+            ],
+            "--tolerance",
+        ),
+    ] {
+        let o = wireart(&args, dir.path());
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(want), "{args:?}: {e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+}
+
+#[test]
+fn example_models_plan_for_the_3d_profiles() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (m, p) in [("cube", "grbl"), ("torus", "marlin")] {
+        let obj = model(&format!("{m}.obj"));
+        let net = format!("{m}-net.json");
+        let paths = format!("{m}-paths.json");
+        let o = wireart(&["-q", "generate", obj.to_str().unwrap(), "-o", &net], d);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = wireart(&["-q", "paths", &net, "-o", &paths], d);
+        assert!(o.status.success(), "{}", stderr(&o));
+        {
+            let out = format!("{m}-{p}.json");
+            let o = wireart(&["plan", &paths, "-p", p, "-o", &out], d);
+            assert!(o.status.success(), "{m} {p}: {}", stderr(&o));
+            let plan = BendPlan::read(&d.join(&out)).unwrap();
+            assert!(!plan.wires.is_empty());
+            for (i, w) in plan.wires.iter().enumerate() {
+                assert_eq!(w.steps.last().unwrap().bend_deg, 0.0);
+                let sum: f64 = w
+                    .steps
+                    .iter()
+                    .map(|s| s.feed_mm + w.bend_radius_mm * s.bend_deg.abs().to_radians())
+                    .sum();
+                assert!(
+                    (sum - w.developed_length_mm).abs() < 0.01,
+                    "{m} {p} wire {}: {sum} vs {}",
+                    i + 1,
+                    w.developed_length_mm
+                );
+                for s in &w.steps {
+                    assert!(s.bend_deg.abs() <= 135.0 && s.rotate_deg.abs() <= 180.0);
+                }
+                // Bigger than the tolerance only with a warning saying so.
+                if w.deviation_mm > 0.5 {
+                    assert!(w
+                        .warnings
+                        .iter()
+                        .any(|m| m.contains("exceeds the tolerance")));
+                }
+            }
+        }
+    }
+}
