@@ -3,6 +3,7 @@
 //! Times every stage and prints one table per section; writes all rows as JSON to
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
+mod edges;
 mod mesh;
 mod sheet;
 mod table;
@@ -30,6 +31,9 @@ fn main() {
     // Sections are added here as stages land; each pushes rows through `bench.run`.
     if bench.wants("mesh") {
         mesh::run(&mut bench);
+    }
+    if bench.wants("edges") {
+        edges::run(&mut bench);
     }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
