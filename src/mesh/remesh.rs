@@ -613,6 +613,23 @@ impl DynMesh {
         true
     }
 
+    /// True when moving v to p keeps every incident triangle facing the same way with twice
+    /// its area at least `min_area2`.
+    pub fn move_ok(&self, v: u32, p: &Point3, min_area2: f64) -> bool {
+        self.vtris[v as usize].iter().all(|&t| {
+            let before = self.tri_normal(t);
+            let [a, b, c] = self.tris[t as usize].map(|x| {
+                if x == v {
+                    *p
+                } else {
+                    self.pos[x as usize]
+                }
+            });
+            let after = (b - a).cross(&(c - a));
+            after.norm() >= min_area2 && after.dot(&before) > 0.0
+        })
+    }
+
     /// Area-weighted vertex normal (unit, or zero).
     pub fn vertex_normal(&self, v: u32) -> Vec3 {
         let n: Vec3 = self.vtris[v as usize]
@@ -693,13 +710,20 @@ pub fn remesh(
     let mut d = DynMesh::from_mesh(work);
     // Features of the starting mesh.
     let cos_lim = opts.feature_angle_deg.to_radians().cos();
+    let use_features = (index.feature_angle_deg - opts.feature_angle_deg).abs() < 1e-9;
     for (a, b) in d.edges() {
-        if d.is_feature_geom(a, b, cos_lim) {
+        if !d.is_feature_geom(a, b, cos_lim) {
+            continue;
+        }
+        // A crease of a decimated mesh counts only where the input has a crease too.
+        let boundary = d.edge_tris(a, b).1 != 2;
+        let mid = nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]);
+        if boundary || !use_features || index.closest_feature(&mid).1 < 0.05 * target {
             d.feat[a as usize].push(b);
             d.feat[b as usize].push(a);
         }
     }
-    let use_features = (index.feature_angle_deg - opts.feature_angle_deg).abs() < 1e-9;
+    let min_area2 = 1e-6 * target * target;
     progress.start("remeshing", opts.iterations as u64);
     for it in 0..opts.iterations {
         // Step 1: split long edges (repeat: halves may still be long).
@@ -808,8 +832,8 @@ pub fn remesh(
                 val[e as usize] += 1;
             }
         }
-        // Steps 4–5: tangential relaxation and projection.
-        let mut new_pos = d.pos.clone();
+        // Steps 4–5: tangential relaxation and projection (in place; a move that would fold
+        // or flatten a triangle is skipped).
         for v in 0..d.pos.len() as u32 {
             if !d.v_alive[v as usize] {
                 continue;
@@ -826,7 +850,10 @@ pub fn remesh(
                     let nrm = d.vertex_normal(v);
                     let delta = q - p.coords;
                     let moved = p + (delta - nrm * nrm.dot(&delta));
-                    new_pos[v as usize] = index.closest(&moved).0;
+                    let q = index.closest(&moved).0;
+                    if d.move_ok(v, &q, min_area2) {
+                        d.pos[v as usize] = q;
+                    }
                 }
                 2 => {
                     let f = &d.feat[v as usize];
@@ -835,16 +862,18 @@ pub fn remesh(
                     let t = (f1 - f0).try_normalize(0.0).unwrap_or_else(Vec3::zeros);
                     let moved = p + t * t.dot(&(q - p));
                     let (on_feature, dist) = index.closest_feature(&moved);
-                    new_pos[v as usize] = if use_features && dist < 2.0 * target {
+                    let q = if use_features && dist < 2.0 * target {
                         on_feature
                     } else {
                         index.closest(&moved).0
                     };
+                    if d.move_ok(v, &q, min_area2) {
+                        d.pos[v as usize] = q;
+                    }
                 }
                 _ => {}
             }
         }
-        d.pos = new_pos;
         progress.set(it as u64 + 1);
     }
     progress.finish();

@@ -289,7 +289,7 @@ pub fn generate(
     let (clean, rep) = prep::repair(mesh, &opts.model_name)?;
     stats.repair = rep;
     stats.diagonal = clean.bbox().map_or(0.0, |b| b.diagonal());
-    let index = SurfaceIndex::new(&clean);
+    let index = SurfaceIndex::with_features(&clean, opts.feature_angle_deg);
     lap(&mut stats, "repair");
     let mut work = clean.clone();
     stats.decimated_triangles = work.triangles.len();
