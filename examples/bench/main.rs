@@ -5,6 +5,7 @@
 
 mod edges;
 mod mesh;
+mod paths;
 mod sheet;
 mod table;
 
@@ -34,6 +35,9 @@ fn main() {
     }
     if bench.wants("edges") {
         edges::run(&mut bench);
+    }
+    if bench.wants("paths") {
+        paths::run(&mut bench);
     }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
