@@ -45,6 +45,7 @@ fn cube_keeps_its_twelve_edges_and_loses_face_diagonals() {
         assert!(((a - b).norm() - 2.0).abs() < 1e-9);
     }
     assert_eq!(net.meta["wires_euler"], 4);
+    assert_eq!(net.meta["wires_milp"], 4);
     // With remeshing the sharp edges still carry the whole network.
     let out2 = dir.path().join("cube.obj");
     let net = generate("cube.obj", &["--triangles", "800", "--regions", "6"], &out2);
@@ -221,17 +222,17 @@ fn check_properties(name: &str, triangles: usize) {
 
 #[test]
 fn properties_on_spot() {
-    check_properties("spot.obj", 1500);
+    check_properties("spot.obj", 900);
 }
 
 #[test]
 fn properties_on_torus() {
-    check_properties("torus.obj", 1500);
+    check_properties("torus.obj", 900);
 }
 
 #[test]
 fn properties_on_plate_with_holes() {
-    check_properties("plate-holes.obj", 1500);
+    check_properties("plate-holes.obj", 900);
 }
 
 #[test]

@@ -46,7 +46,10 @@ pub fn run(bench: &mut Bench) {
         let crit = cp.mask(work.vertices.len());
         let user = vec![false; topo.edges.len()];
         for target in [40usize, 0] {
-            let case = format!("merge spot {} tris to {target} regions", work.triangles.len());
+            let case = format!(
+                "merge spot {} tris to {target} regions",
+                work.triangles.len()
+            );
             bench.run("edges", &case, || {
                 let r = merge::merge_regions(&work, &topo, &crit, &user, target, &NoProgress);
                 let mut m = Map::new();
@@ -83,7 +86,10 @@ pub fn run(bench: &mut Bench) {
                 extra.insert("parts".into(), json!(s.components));
                 extra.insert(
                     "critical".into(),
-                    json!(format!("{}/{}/{}", s.critical[0], s.critical[1], s.critical[2])),
+                    json!(format!(
+                        "{}/{}/{}",
+                        s.critical[0], s.critical[1], s.critical[2]
+                    )),
                 );
                 extra.insert("regions".into(), json!(s.regions));
                 extra.insert("segments".into(), json!(s.segments));

@@ -54,11 +54,14 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             anyhow::bail!("method `patches` is not implemented yet")
         }
     };
+    let mut network = network;
+    let counts = composition_counts(&mut network);
     network.write(&args.output, ctx.force)?;
     if !ctx.quiet {
         for line in summary {
             println!("{line}");
         }
+        println!("{counts}");
         println!(
             "wrote {} ({} curves, {} nodes)",
             args.output.display(),
@@ -67,4 +70,40 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Networks with at most this many curves also get the `milp` composer's count.
+const MILP_MAX_CURVES: usize = 30;
+
+/// Compose the network with the `euler` composer (and `milp` when it is small) and record the
+/// wire counts in its meta as `wires_euler` and `wires_milp` (null when skipped or failed);
+/// returns a summary line.
+fn composition_counts(net: &mut wireart::WireNetwork) -> String {
+    use wireart::paths::{decompose, Composer, PathOptions};
+    let euler = decompose(net, &PathOptions::default())
+        .ok()
+        .map(|p| p.paths.len());
+    let milp = if net.curves.len() <= MILP_MAX_CURVES {
+        let opts = PathOptions {
+            composer: Composer::Milp,
+            time_limit_s: 10.0,
+            ..PathOptions::default()
+        };
+        decompose(net, &opts).ok().map(|p| p.paths.len())
+    } else {
+        None
+    };
+    net.meta.insert("wires_euler".into(), euler.into());
+    net.meta.insert("wires_milp".into(), milp.into());
+    let show = |c: Option<usize>| c.map_or("-".to_string(), |c| c.to_string());
+    format!(
+        "wires: euler {}, milp {}{}",
+        show(euler),
+        show(milp),
+        if net.curves.len() > MILP_MAX_CURVES {
+            format!(" (skipped: more than {MILP_MAX_CURVES} curves)")
+        } else {
+            String::new()
+        }
+    )
 }

@@ -618,13 +618,8 @@ impl DynMesh {
     pub fn move_ok(&self, v: u32, p: &Point3, min_area2: f64) -> bool {
         self.vtris[v as usize].iter().all(|&t| {
             let before = self.tri_normal(t);
-            let [a, b, c] = self.tris[t as usize].map(|x| {
-                if x == v {
-                    *p
-                } else {
-                    self.pos[x as usize]
-                }
-            });
+            let [a, b, c] =
+                self.tris[t as usize].map(|x| if x == v { *p } else { self.pos[x as usize] });
             let after = (b - a).cross(&(c - a));
             after.norm() >= min_area2 && after.dot(&before) > 0.0
         })

@@ -38,6 +38,63 @@ use crate::progress::Progress;
 use nalgebra::Matrix3;
 use std::cmp::Ordering;
 use std::collections::{BTreeMap, BinaryHeap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast hasher for vertex ids (multiplicative hashing); the maps it serves are only probed,
+/// never iterated for output.
+#[derive(Default, Clone, Copy)]
+struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ b as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    fn write_u32(&mut self, i: u32) {
+        self.0 = (i as u64 ^ self.0).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+type IdMap = HashMap<u32, u32, BuildHasherDefault<IdHasher>>;
+
+/// Unit eigenvector of the smallest eigenvalue of a symmetric 3×3 matrix: eigenvalues in
+/// closed form (Smith 1961, trigonometric solution of the characteristic cubic), the vector as
+/// the largest cross product of two rows of `A − λI`; falls back to an iterative solver when
+/// the smallest eigenvalue is (nearly) repeated.
+fn smallest_eigenvector(a: &Matrix3<f64>) -> Vec3 {
+    let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+    let q = a.trace() / 3.0;
+    let p2 = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    if p > 0.0 {
+        let b = (a - Matrix3::identity() * q) / p;
+        let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
+        let phi = r.acos() / 3.0;
+        let lmin = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+        let m = a - Matrix3::identity() * lmin;
+        let (r0, r1, r2) = (
+            m.row(0).transpose(),
+            m.row(1).transpose(),
+            m.row(2).transpose(),
+        );
+        let cands = [r0.cross(&r1), r0.cross(&r2), r1.cross(&r2)];
+        let best = cands
+            .iter()
+            .max_by(|x, y| x.norm_squared().total_cmp(&y.norm_squared()))
+            .copied()
+            .unwrap_or_else(Vec3::zeros);
+        let scale = m.norm_squared().max(f64::MIN_POSITIVE);
+        if best.norm_squared() > 1e-12 * scale * scale {
+            return best.normalize();
+        }
+    }
+    let eig = nalgebra::SymmetricEigen::new(*a);
+    eig.eigenvectors.column(eig.eigenvalues.imin()).into_owned()
+}
 
 /// Result of region merging.
 #[derive(Debug, Clone)]
@@ -85,7 +142,7 @@ struct Region {
     nsum: Vec3,
     mom: Moments,
     /// Boundary vertex -> number of the region's boundary edges at it.
-    bverts: HashMap<u32, u32>,
+    bverts: IdMap,
     /// Neighbour region -> shared edges.
     adj: BTreeMap<u32, Vec<u32>>,
     version: u32,
@@ -273,9 +330,7 @@ impl State<'_> {
         // Eq. (1): least-squares plane of the merged boundary vertices...
         let mean = mom.s1 / mom.n;
         let cov = mom.s2 / mom.n - mean * mean.transpose();
-        let eig = nalgebra::SymmetricEigen::new(cov);
-        let k = eig.eigenvalues.imin();
-        let mut n: Vec3 = eig.eigenvectors.column(k).into_owned();
+        let mut n = smallest_eigenvector(&cov);
         // ...oriented like the average triangle normal...
         if n.dot(&(ra.nsum + rb.nsum)) < 0.0 {
             n = -n;
@@ -303,7 +358,7 @@ impl State<'_> {
         let shared = rx.adj.remove(&y).unwrap_or_default();
         ry.adj.remove(&x);
         // Remove the shared edges from both boundaries.
-        let dec = |m: &mut HashMap<u32, u32>, v: u32| {
+        let dec = |m: &mut IdMap, v: u32| {
             if let Some(c) = m.get_mut(&v) {
                 *c -= 1;
                 if *c == 0 {
@@ -375,7 +430,7 @@ pub fn merge_regions(
         };
         let p = [n.x, n.y, n.z, -n.dot(&a)];
         let mut mom = Moments::default();
-        let mut bverts = HashMap::with_capacity(3);
+        let mut bverts = IdMap::default();
         for (v, q) in tri.iter().zip([a, b, c]) {
             mom.add(&q, 1.0);
             bverts.insert(*v as u32, 2);
@@ -501,6 +556,22 @@ mod tests {
     use super::*;
     use crate::methods::edges::testmesh;
     use crate::progress::NoProgress;
+
+    #[test]
+    fn closed_form_eigenvector_matches_iterative() {
+        let cases = [
+            Matrix3::new(2.0, 0.3, 0.1, 0.3, 1.0, -0.2, 0.1, -0.2, 0.5),
+            Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+            Matrix3::new(4.0, 1.0, 0.0, 1.0, 4.0, 0.0, 0.0, 0.0, 4.0),
+        ];
+        for a in cases {
+            let v = smallest_eigenvector(&a);
+            let eig = nalgebra::SymmetricEigen::new(a);
+            let lmin = eig.eigenvalues.min();
+            assert!((v.norm() - 1.0).abs() < 1e-12);
+            assert!((a * v - v * lmin).norm() < 1e-9, "{a} {v}");
+        }
+    }
 
     #[test]
     fn cube_keeps_twelve_sharp_edges() {
