@@ -1,16 +1,90 @@
-//! `wireart emit` (not implemented yet).
+//! `wireart emit plan.json --profile P -o OUT`: one machine program per wire.
 
+use super::exit::{Exit, WithExit};
 use super::Ctx;
+use anyhow::Context;
+use std::path::PathBuf;
+use wireart::machine::{emit, Profile};
+use wireart::output::{write_atomic, OutputDir};
 
 /// Arguments of `wireart emit`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Inputs.
-    inputs: Vec<std::path::PathBuf>,
+    /// The bend plan (JSON, from `wireart plan`).
+    plan: PathBuf,
+    /// Machine profile: a bundled name (`wireart profiles`) or a .toml file.
+    #[arg(long, short = 'p')]
+    profile: String,
+    /// Output: a directory (OUT/wire-01.gcode, ...) or, for a one-wire plan, a file name with an
+    /// extension (e.g. part.gcode).
+    #[arg(long, short = 'o')]
+    output: PathBuf,
+}
+
+/// File name of wire `i` (1-based) of `n`: wire-01.gcode, or wider when n > 99.
+pub fn wire_file_name(i: usize, n: usize) -> String {
+    let width = n.to_string().len().max(2);
+    format!("wire-{i:0width$}.gcode")
 }
 
 /// Run `wireart emit`.
-pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let _ = args.inputs;
-    anyhow::bail!("`wireart emit` is not implemented yet")
+pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
+    let plan = super::sheet::read_plan(&args.plan)?;
+    if plan.wires.is_empty() {
+        return Err(anyhow::anyhow!(
+            "{}: the plan has no wires",
+            args.plan.display()
+        ))
+        .exit_code(Exit::Input);
+    }
+    if plan.profile != profile.name() && !ctx.quiet {
+        eprintln!(
+            "wireart: warning: {} was planned for profile `{}`, emitting for `{}`; limits and springback may not match",
+            args.plan.display(),
+            plan.profile,
+            profile.name()
+        );
+    }
+    let n = plan.wires.len();
+    let mut programs = Vec::with_capacity(n);
+    for (i, w) in plan.wires.iter().enumerate() {
+        let prog = emit(w, i + 1, n, &profile)
+            .with_context(|| format!("{}", args.plan.display()))
+            .exit_code(Exit::Check)?;
+        programs.push(prog);
+    }
+    let lines: usize = programs.iter().map(|p| p.lines.len()).sum();
+    let bends: usize = plan
+        .wires
+        .iter()
+        .map(|w| w.steps.iter().filter(|s| s.bend_deg != 0.0).count())
+        .sum();
+    let single = args.output.extension().is_some() && !args.output.is_dir();
+    if single {
+        if n != 1 {
+            return Err(anyhow::anyhow!(
+                "{}: the plan has {n} wires; give a directory for -o (one file per wire)",
+                args.output.display()
+            ))
+            .exit_code(Exit::Input);
+        }
+        write_atomic(&args.output, programs[0].to_text().as_bytes(), ctx.force)?;
+    } else {
+        let dir = OutputDir::create(&args.output, ctx.force)?;
+        for (i, p) in programs.iter().enumerate() {
+            let path = dir.path().join(wire_file_name(i + 1, n));
+            write_atomic(&path, p.to_text().as_bytes(), true)?;
+        }
+        dir.commit()?;
+    }
+    if !ctx.quiet {
+        eprintln!(
+            "wrote {n} program{} ({lines} lines, {bends} bends) for profile {} to {}",
+            if n == 1 { "" } else { "s" },
+            profile.name(),
+            args.output.display()
+        );
+    }
+    Ok(())
 }

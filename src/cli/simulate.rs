@@ -1,16 +1,188 @@
-//! `wireart simulate` (not implemented yet).
+//! `wireart simulate PROGRAM --profile P [-o formed.obj] [--compare plan.json] [--springback M]
+//! [--json] [--report FILE]`: run a program on the simulated bender.
+//!
+//! Exit codes: 1 when the program does not parse in the profile's dialect; 3 when the machine
+//! refuses a line (as the firmware would), when a limit is violated, when `--compare` finds the
+//! formed wire off its plan (deviation over the plan's + `--tolerance`, or a bend over 0.1° off),
+//! or on a collision with `--fail-on-collision`.
 
+use super::exit::{Exit, WithExit};
 use super::Ctx;
+use anyhow::Context;
+use std::path::PathBuf;
+use wireart::machine::profile::SpringbackSpec;
+use wireart::machine::sim::{compare, SimError, SimOptions, Simulator};
+use wireart::machine::Profile;
+use wireart::output::write_atomic;
 
 /// Arguments of `wireart simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Inputs.
-    inputs: Vec<std::path::PathBuf>,
+    /// The machine program (G-code in the profile's dialect).
+    program: Option<PathBuf>,
+    /// Machine profile: a bundled name or a .toml file.
+    #[arg(long, short = 'p')]
+    profile: String,
+    /// Write the formed wire (OBJ polyline, arcs sampled).
+    #[arg(long, short = 'o')]
+    output: Option<PathBuf>,
+    /// Compare the formed wire to this plan's target (after rigid alignment).
+    #[arg(long)]
+    compare: Option<PathBuf>,
+    /// Which wire of the plan (default: from the program's "wire N of M" comment, else 1).
+    #[arg(long)]
+    wire: Option<usize>,
+    /// The material's springback in the simulator: none, linear:A,B or table:T1=C1,T2=C2,...
+    /// (default: the profile's model).
+    #[arg(long)]
+    springback: Option<String>,
+    /// Extra deviation allowed over the plan's own, in mm, with --compare.
+    #[arg(long, default_value_t = 0.05)]
+    tolerance: f64,
+    /// Print the JSON report on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Write the JSON report to a file.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Exit with code 3 when the wire collides with the machine or itself.
+    #[arg(long)]
+    fail_on_collision: bool,
+    // The `stream` helper adds `--serve` here (src/cli/serve.rs): the simulator behind a
+    // pseudo-terminal; `program` is optional for that reason.
+}
+
+/// The wire number from a program's first comment ("wireart program: wire N of M").
+fn wire_from_comment(text: &str) -> Option<usize> {
+    let line = text.lines().find(|l| l.contains("wireart program: wire"))?;
+    let rest = line.split("wireart program: wire").nth(1)?;
+    rest.split_whitespace().next()?.parse().ok()
 }
 
 /// Run `wireart simulate`.
-pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let _ = args.inputs;
-    anyhow::bail!("`wireart simulate` is not implemented yet")
+pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    let Some(program) = args.program.clone() else {
+        return Err(anyhow::anyhow!("give a PROGRAM file to simulate")).exit_code(Exit::Input);
+    };
+    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
+    let springback = match &args.springback {
+        Some(s) => Some(
+            SpringbackSpec::parse_override(s)
+                .map_err(|e| anyhow::anyhow!("--springback {e}"))
+                .exit_code(Exit::Input)?
+                .model(),
+        ),
+        None => None,
+    };
+    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
+        return Err(anyhow::anyhow!(
+            "--tolerance {}: must be ≥ 0",
+            args.tolerance
+        ))
+        .exit_code(Exit::Input);
+    }
+    let text = std::fs::read_to_string(&program)
+        .with_context(|| format!("{}: cannot read", program.display()))
+        .exit_code(Exit::Input)?;
+    let opts = SimOptions {
+        springback,
+        die_radius_mm: None,
+    };
+    let mut sim = Simulator::new(&profile, &opts);
+    for (i, line) in text.lines().enumerate() {
+        if let Err(e) = sim.execute_line(line, i + 1) {
+            let code = match e {
+                SimError::Parse(_) => Exit::Input,
+                _ => Exit::Check,
+            };
+            return Err(anyhow::anyhow!("{}: {e}", program.display())).exit_code(code);
+        }
+    }
+    let report = sim.finish();
+    let mut comparison = None;
+    let mut failures: Vec<String> = report
+        .violations
+        .iter()
+        .map(|v| v.message.clone())
+        .collect();
+    if let Some(plan_path) = &args.compare {
+        let plan = super::sheet::read_plan(plan_path)?;
+        let n = args.wire.or_else(|| wire_from_comment(&text)).unwrap_or(1);
+        let Some(wire) = plan.wires.get(n.wrapping_sub(1)) else {
+            return Err(anyhow::anyhow!(
+                "{}: no wire {n} (the plan has {})",
+                plan_path.display(),
+                plan.wires.len()
+            ))
+            .exit_code(Exit::Input);
+        };
+        let c = compare(&report, wire);
+        let allowed = wire.deviation_mm + args.tolerance;
+        if c.deviation_mm.is_nan() || c.deviation_mm > allowed {
+            failures.push(format!(
+                "formed wire deviates {:.3} mm from wire {n} of {}, over the plan's {:.3} + {:.3} mm",
+                c.deviation_mm,
+                plan_path.display(),
+                wire.deviation_mm,
+                args.tolerance
+            ));
+        }
+        if c.max_bend_error_deg.is_nan() || c.max_bend_error_deg > 0.1 {
+            failures.push(if c.bends_formed != c.bends_planned {
+                format!(
+                    "{} bends formed, {} planned (wire {n} of {})",
+                    c.bends_formed,
+                    c.bends_planned,
+                    plan_path.display()
+                )
+            } else {
+                format!(
+                    "a formed bend is {:.3}° off its planned angle (over 0.1°); check the springback model",
+                    c.max_bend_error_deg
+                )
+            });
+        }
+        comparison = Some(c);
+    }
+    if args.fail_on_collision {
+        failures.extend(report.collisions.iter().map(|c| c.message.clone()));
+    }
+    let json = report.to_json(comparison.as_ref());
+    let json_text = serde_json::to_string_pretty(&json).expect("json") + "\n";
+    if let Some(path) = &args.output {
+        write_atomic(path, report.to_obj().as_bytes(), ctx.force)?;
+    }
+    if let Some(path) = &args.report {
+        write_atomic(path, json_text.as_bytes(), ctx.force)?;
+    }
+    if args.json {
+        print!("{json_text}");
+    } else if !ctx.quiet {
+        eprintln!(
+            "{}: {} lines, {} bends, developed {:.2} mm, {:.0} s; {} violations, {} collisions{}",
+            program.display(),
+            report.lines,
+            report.bends.len(),
+            report.developed_length_mm,
+            report.time_s,
+            report.violations.len(),
+            report.collisions.len(),
+            comparison.as_ref().map_or(String::new(), |c| format!(
+                "; deviation {:.3} mm, worst bend {:.3}°",
+                c.deviation_mm, c.max_bend_error_deg
+            ))
+        );
+        for c in &report.collisions {
+            eprintln!("wireart: warning: {}", c.message);
+        }
+    }
+    if let Some(first) = failures.first() {
+        let more = if failures.len() > 1 {
+            format!(" (and {} more)", failures.len() - 1)
+        } else {
+            String::new()
+        };
+        return Err(anyhow::anyhow!("{}: {first}{more}", program.display())).exit_code(Exit::Check);
+    }
+    Ok(())
 }

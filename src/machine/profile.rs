@@ -124,6 +124,10 @@ pub struct BendingSection {
     pub both_directions: bool,
     /// Springback model of the wire material.
     pub springback: SpringbackSpec,
+    /// How far the bend head stands out of the machine body, in mm: the simulator's machine
+    /// body is the half-space more than this far behind the die face (default 0).
+    #[serde(default)]
+    pub head_depth_mm: f64,
 }
 
 /// `bending.springback`: `{ model = "linear", a, b }`, `{ model = "table", points = [[t, c], ...] }`
@@ -594,6 +598,7 @@ impl Profile {
             ));
         }
         b.springback.check("bending.springback")?;
+        range("bending.head_depth_mm", b.head_depth_mm, 0.0, 10_000.0)?;
         let a = &self.axes;
         if a.can_rotate && !a.rotate_continuous {
             let lo = a.rotate_min_deg.ok_or_else(|| {

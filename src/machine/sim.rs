@@ -19,7 +19,8 @@
 //!
 //! Machine frame (for the body collision): the part at the die maps to machine coordinates
 //! m = (−(x−p)·t, (x−p)·n, −(x−p)·b), so the formed wire lies at m_x ≥ 0 in front of the die
-//! face and the machine body is the half-space m_x < 0. During a stroke the formed part turns
+//! face and the machine body is the half-space m_x < −h (h = `bending.head_depth_mm`, how far
+//! the bend head stands out of the body). During a stroke the formed part turns
 //! about the die axis (0, sgn(c)·R, 0) by α ∈ [0, |c|]; a point at radius r and polar angle ψ
 //! about that axis reaches m_x = r·cos(ψ ± α), whose minimum over the interval is −r when the
 //! swept angle passes π, else the smaller endpoint value.
@@ -165,6 +166,7 @@ pub struct Simulator {
     springback: Springback,
     radius: f64,
     diameter: f64,
+    head_depth: f64,
     both_ways: bool,
     pin_max: f64,
     roll_range: Option<(f64, f64)>,
@@ -214,6 +216,7 @@ impl Simulator {
                 .unwrap_or(profile.bending.die_radius_mm)
                 .max(0.0),
             diameter: profile.wire.diameter_mm,
+            head_depth: profile.bending.head_depth_mm,
             both_ways: profile.bending.both_directions,
             pin_max: a.pin_max_deg,
             roll_range: if a.can_rotate {
@@ -489,7 +492,7 @@ impl Simulator {
     }
 
     /// The formed part swept about the die axis by α ∈ [0, |c|]: report the deepest point that
-    /// passes behind the die face (m_x < −d/2).
+    /// passes into the machine body (m_x < −head_depth − d/2).
     fn sweep_body(&mut self, c: f64, line: usize) {
         let t = self.frame.column(0).into_owned();
         let n = self.frame.column(1).into_owned();
@@ -497,6 +500,7 @@ impl Simulator {
         let sweep = c.abs().to_radians();
         let r_die = self.radius;
         let tol = self.diameter / 2.0;
+        let body = self.head_depth + tol;
         let mut deepest: Option<(f64, usize)> = None;
         for (i, x) in self.points.iter().enumerate() {
             let rel = x - self.p;
@@ -516,8 +520,8 @@ impl Simulator {
             } else {
                 (r * psi.cos()).min(r * (psi + sweep).cos())
             };
-            if min_x < -tol {
-                let depth = -min_x;
+            if min_x < -body {
+                let depth = -min_x - self.head_depth;
                 if deepest.is_none_or(|(d, _)| depth > d) {
                     deepest = Some((depth, i));
                 }
@@ -532,7 +536,7 @@ impl Simulator {
                 other_s_mm: 0.0,
                 distance_mm: depth,
                 message: format!(
-                    "line {line}: the bend of {c:.3}° sweeps the wire at {s:.1} mm {depth:.1} mm behind the die face (into the machine)"
+                    "line {line}: the bend of {c:.3}° sweeps the wire at {s:.1} mm {depth:.1} mm into the machine body"
                 ),
             });
         }
@@ -808,6 +812,115 @@ pub fn compare(report: &SimReport, plan: &WirePlan) -> Comparison {
     cmp
 }
 
+/// Round to `decimals` places (stable JSON).
+fn round(v: f64, decimals: i32) -> f64 {
+    let k = 10f64.powi(decimals);
+    let r = (v * k).round() / k;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+impl SimReport {
+    /// The report as JSON with fixed precision (4 decimals for mm, 4 for degrees), with the
+    /// comparison when there is one.
+    pub fn to_json(&self, comparison: Option<&Comparison>) -> serde_json::Value {
+        use serde_json::json;
+        let bends: Vec<serde_json::Value> = self
+            .bends
+            .iter()
+            .map(|b| {
+                json!({
+                    "index": b.index,
+                    "line": b.line,
+                    "commanded_deg": round(b.commanded_deg, 4),
+                    "formed_deg": round(b.formed_deg, 4),
+                    "s_mm": round(b.s_mm, 4),
+                })
+            })
+            .collect();
+        let collisions: Vec<serde_json::Value> = self
+            .collisions
+            .iter()
+            .map(|c| {
+                json!({
+                    "kind": c.kind,
+                    "line": c.line,
+                    "s_mm": round(c.s_mm, 3),
+                    "other_s_mm": round(c.other_s_mm, 3),
+                    "distance_mm": round(c.distance_mm, 4),
+                    "message": c.message,
+                })
+            })
+            .collect();
+        let mut doc = json!({
+            "version": 1,
+            "profile": self.profile,
+            "lines": self.lines,
+            "developed_length_mm": round(self.developed_length_mm, 4),
+            "fed_mm": round(self.fed_mm, 4),
+            "time_s": round(self.time_s, 2),
+            "pauses": self.pauses,
+            "ended": self.ended,
+            "bends": bends,
+            "violations": self.violations,
+            "collisions": collisions,
+            "formed_mm": self
+                .formed_mm
+                .iter()
+                .map(|p| [round(p[0], 4), round(p[1], 4), round(p[2], 4)])
+                .collect::<Vec<_>>(),
+        });
+        if let Some(c) = comparison {
+            let fin = |v: f64| {
+                if v.is_finite() {
+                    json!(round(v, 4))
+                } else {
+                    json!(null)
+                }
+            };
+            doc["comparison"] = json!({
+                "deviation_mm": fin(c.deviation_mm),
+                "formed_to_target_mm": fin(c.formed_to_target_mm),
+                "target_to_formed_mm": fin(c.target_to_formed_mm),
+                "rms_mm": fin(c.rms_mm),
+                "length_error_mm": fin(c.length_error_mm),
+                "bends_formed": c.bends_formed,
+                "bends_planned": c.bends_planned,
+                "max_bend_error_deg": fin(c.max_bend_error_deg),
+            });
+        }
+        doc
+    }
+
+    /// The formed wire as OBJ: `v x y z` lines and one `l` polyline (DESIGN.md formats).
+    pub fn to_obj(&self) -> String {
+        let mut s = format!(
+            "# wireart simulate: formed wire, {} points, {:.3} mm developed\n",
+            self.formed_mm.len(),
+            self.developed_length_mm
+        );
+        for p in &self.formed_mm {
+            s += &format!(
+                "v {:.4} {:.4} {:.4}\n",
+                round(p[0], 4),
+                round(p[1], 4),
+                round(p[2], 4)
+            );
+        }
+        if self.formed_mm.len() >= 2 {
+            s += "l";
+            for i in 1..=self.formed_mm.len() {
+                s += &format!(" {i}");
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1077,11 +1190,16 @@ mod tests {
         assert_eq!(r.collisions.len(), 1, "{:?}", r.collisions);
         let c = &r.collisions[0];
         assert_eq!(c.kind, "machine_body");
-        // m_x = s·cos(150°) at s = 40: 34.6 mm behind.
-        assert!(
-            (c.distance_mm - 40.0 * (150f64).to_radians().cos().abs()).abs() < 1e-6,
-            "{c:?}"
-        );
+        // m_x = s·cos(150°) at s = 40: 34.6 mm behind the die face, 19.6 mm into the body
+        // (the head stands 15 mm out).
+        let behind = 40.0 * (150f64).to_radians().cos().abs();
+        assert!((c.distance_mm - (behind - 15.0)).abs() < 1e-6, "{c:?}");
+        // Without the head's depth the body starts at the die face.
+        let mut flat = p.clone();
+        flat.bending.head_depth_mm = 0.0;
+        let text = grbl_program(&[(40.0, 0.0, 150.0), (10.0, 0.0, 0.0)]);
+        let r = simulate_text(&text, &flat, &sharp()).unwrap();
+        assert!((r.collisions[0].distance_mm - behind).abs() < 1e-6);
         // 90° bends sweep nothing behind.
         let r = simulate_text(
             &grbl_program(&[(40.0, 0.0, 90.0), (10.0, 0.0, 0.0)]),
