@@ -399,6 +399,15 @@ fn a_wire_larger_than_the_page_tiles_or_fits() {
         .collect();
     assert_eq!(flat.len(), 1);
     assert!(flat[0].1.contains("NOT FULL SIZE"));
+    // The scale is a ruler-friendly 1:n.
+    let at = flat[0].1.find("SCALED 1:").expect("scale printed") + "SCALED 1:".len();
+    let n: f64 = flat[0].1[at..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!([2.0, 2.5, 3.0, 4.0, 5.0, 7.5].contains(&n), "1:{n}");
 }
 
 #[test]

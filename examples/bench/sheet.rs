@@ -31,12 +31,16 @@ pub fn run(bench: &mut Bench) {
             m
         });
         let first = pages[1].svg.clone();
-        bench.run("sheet", &format!("png 150 dpi {name} page 1"), || {
-            let img = wireart::sheet::png::render(&first, 1240).expect("render");
-            let mut m = Map::new();
-            m.insert("png_kb".into(), json!(img.png().len() / 1024));
-            m
-        });
+        bench.run(
+            "sheet",
+            &format!("png 150 dpi {name}, wire 1 page 1"),
+            || {
+                let img = wireart::sheet::png::render(&first, 1240).expect("render");
+                let mut m = Map::new();
+                m.insert("png_kb".into(), json!(img.png().len() / 1024));
+                m
+            },
+        );
     }
     let spot = bench.model_dir.join("spot.obj");
     if let Ok(loaded) = wireart::mesh::load(&spot) {

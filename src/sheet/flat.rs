@@ -23,9 +23,9 @@
 //! neighbouring tiles, so laying one tile's crosses over the other's aligns them exactly.
 
 use super::labels::{JunctionMark, Placer, FAR};
-use super::page::{num, scale_bar, text_box, text_width, Anchor, Page, Paper, Rect};
+use super::page::{num, scale_bar, text_box, Anchor, Page, Paper, Rect};
 use crate::bend::WirePlan;
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::FRAC_PI_2;
 use svg::node::element::{Circle, ClipPath, Group, Path, Rectangle};
 
 /// Tolerance on |cos Φ| = 1 for a planar wire.
@@ -330,6 +330,22 @@ const MARGIN: f64 = 10.0;
 const OVERLAP: f64 = 15.0;
 const PAD: f64 = 12.0;
 
+/// The largest scale 1:n not above `s` with n from the usual drawing scales
+/// (1.5, 2, 2.5, 3, 4, 5, 7.5 times a power of ten), so that a ruler reads the drawing easily.
+pub fn nice_scale(s: f64) -> f64 {
+    let need = 1.0 / s.max(1e-12);
+    let mut decade = 1.0;
+    loop {
+        for m in [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 7.5] {
+            let n = m * decade;
+            if n >= need - 1e-9 {
+                return 1.0 / n;
+            }
+        }
+        decade *= 10.0;
+    }
+}
+
 /// Number of tiles along one side of length `b` with tile length `a` and overlap `o`.
 fn tiles_along(b: f64, a: f64, o: f64) -> usize {
     if b <= a {
@@ -349,19 +365,24 @@ pub fn flat_pages(fw: &FlatWire, info: &FlatInfo, paper: Paper, fit: bool) -> Ve
         pw - 2.0 * MARGIN,
         ph - 2.0 * MARGIN - HEADER_H - FOOTER_H,
     );
-    // Choose the rotation (5° steps) with the fewest tiles, then the smallest box.
-    let mut best: Option<(usize, f64, f64)> = None;
+    // Choose the rotation (5° steps): with the fewest tiles, then the smallest box; with
+    // `fit`, the one that allows the largest scale.
+    let mut best: Option<((usize, f64), f64)> = None;
     for k in 0..36 {
         let alpha = k as f64 * 5f64.to_radians();
         let (mn, mx) = fw.rotated(alpha).bounds();
         let (bw, bh) = (mx[0] - mn[0] + 2.0 * PAD, mx[1] - mn[1] + 2.0 * PAD);
         let n = tiles_along(bw, area.w, OVERLAP) * tiles_along(bh, area.h, OVERLAP);
-        let key = (n, bw * bh);
-        if best.is_none_or(|(bn, ba, _)| (key.0, key.1) < (bn, ba - 1e-9)) {
-            best = Some((n, bw * bh, alpha));
+        let key = if fit {
+            (n.min(2), -(area.w / bw).min(area.h / bh))
+        } else {
+            (n, bw * bh)
+        };
+        if best.is_none_or(|(bk, _)| key.0 < bk.0 || (key.0 == bk.0 && key.1 < bk.1 - 1e-9)) {
+            best = Some((key, alpha));
         }
     }
-    let alpha = best.expect("36 candidates").2;
+    let alpha = best.expect("36 candidates").1;
     let fw = fw.rotated(alpha);
     let (mn, mx) = fw.bounds();
     let (bw, bh) = (mx[0] - mn[0] + 2.0 * PAD, mx[1] - mn[1] + 2.0 * PAD);
@@ -370,7 +391,7 @@ pub fn flat_pages(fw: &FlatWire, info: &FlatInfo, paper: Paper, fit: bool) -> Ve
         tiles_along(bh, area.h, OVERLAP),
     );
     let scale = if fit && nx * ny > 1 {
-        (area.w / bw).min(area.h / bh)
+        nice_scale((area.w / bw).min(area.h / bh))
     } else {
         1.0
     };
@@ -704,7 +725,10 @@ fn header(
             num(OVERLAP)
         )
     } else {
-        format!("drawn length {} mm", num(fw.length()))
+        format!(
+            "wire length {} mm (straights plus arcs)",
+            super::table::fixed(fw.length(), 1)
+        )
     };
     let size = 2.8;
     let tile = super::page::clip_text(&tile, size, page.w - 2.0 * MARGIN);
@@ -737,8 +761,6 @@ fn footer(page: &mut Page, paper: Paper, scale: f64, radius: f64) {
         let l = super::page::clip_text(l, size, w);
         page.text(x, y - 1.5 + i as f64 * 4.0, size, Anchor::Start, &l);
     }
-    let _ = text_width;
-    let _ = PI;
 }
 
 #[cfg(test)]
@@ -815,6 +837,14 @@ mod tests {
         let fitted = flat_pages(&big, &info, Paper::A4, true);
         assert_eq!(fitted.len(), 1);
         assert!(fitted[0].contains("NOT FULL SIZE"));
+    }
+
+    #[test]
+    fn nice_scales_round_down() {
+        assert_eq!(nice_scale(1.0), 1.0);
+        assert!((nice_scale(1.0 / 2.996) - 1.0 / 3.0).abs() < 1e-12);
+        assert!((nice_scale(1.0 / 3.2) - 0.25).abs() < 1e-12);
+        assert!((nice_scale(1.0 / 11.0) - 1.0 / 15.0).abs() < 1e-12);
     }
 
     #[test]

@@ -187,6 +187,12 @@ fn check(plan: &BendPlan, opts: &SheetOptions) -> Result<(), SheetError> {
         if w.target_mm.iter().flatten().any(|v| !v.is_finite()) {
             return Err(bad("target_mm has a non-finite coordinate".into()));
         }
+        let first = w.target_mm[0];
+        if w.target_mm.iter().all(|p| *p == first) {
+            return Err(bad(
+                "target_mm has zero length; every point is the same".into()
+            ));
+        }
         for (k, s) in w.steps.iter().enumerate() {
             let vals = [s.feed_mm, s.rotate_deg, s.bend_deg, s.commanded_bend_deg];
             if vals.iter().any(|v| !v.is_finite()) {
@@ -249,6 +255,45 @@ pub fn sheets(plan: &BendPlan, opts: &SheetOptions) -> Result<Vec<SheetPage>, Sh
 mod tests {
     use super::*;
     use crate::bend::Step;
+
+    #[test]
+    fn bad_plans_are_errors_naming_the_wire() {
+        let mut plan = BendPlan {
+            version: 1,
+            profile: "p".into(),
+            wires: vec![],
+        };
+        let opts = SheetOptions::default();
+        assert!(matches!(
+            sheets(&plan, &opts),
+            Err(SheetError::EmptyPlan { .. })
+        ));
+        let w = WirePlan {
+            mm_per_unit: 1.0,
+            bend_radius_mm: 1.0,
+            target_mm: vec![[1.0; 3], [1.0; 3]],
+            developed_length_mm: 0.0,
+            cut_length_mm: 0.0,
+            deviation_mm: 0.0,
+            warnings: vec![],
+            steps: vec![],
+            joints: vec![],
+        };
+        plan.wires = vec![w.clone()];
+        let e = sheets(&plan, &opts).unwrap_err().to_string();
+        assert!(e.contains("wire 1") && e.contains("zero length"), "{e}");
+        let mut w2 = w;
+        w2.target_mm[1] = [2.0, 1.0, 1.0];
+        w2.steps = vec![Step {
+            feed_mm: f64::NAN,
+            rotate_deg: 0.0,
+            bend_deg: 0.0,
+            commanded_bend_deg: 0.0,
+        }];
+        plan.wires = vec![w2];
+        let e = sheets(&plan, &opts).unwrap_err().to_string();
+        assert!(e.contains("step 1"), "{e}");
+    }
 
     #[test]
     fn colours_are_distinct() {

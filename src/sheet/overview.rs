@@ -4,7 +4,7 @@
 
 use super::labels::Junctions;
 use super::page::{clip_text, Anchor, Page, Rect};
-use super::table::{self, Column, ROW_H, TABLE_TEXT};
+use super::table::{self, Column, ROW_H};
 use super::views::{draw_view, fit_scale, Item, Marker, MarkerKind, View};
 use super::wire::scale_text;
 use super::{bend_count, colour, SheetOptions};
@@ -155,7 +155,6 @@ pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> V
             break;
         }
     }
-    let _ = TABLE_TEXT;
     out
 }
 
