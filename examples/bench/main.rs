@@ -4,6 +4,7 @@
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
 mod bend;
+mod edges;
 mod mesh;
 mod paths;
 mod sheet;
@@ -35,6 +36,9 @@ fn main() {
     }
     if bench.wants("mesh") {
         mesh::run(&mut bench);
+    }
+    if bench.wants("edges") {
+        edges::run(&mut bench);
     }
     if bench.wants("paths") {
         paths::run(&mut bench);
