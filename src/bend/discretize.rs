@@ -215,23 +215,40 @@ impl<'a> Work<'a> {
 /// Turning angles are capped just below π so setbacks stay finite.
 const MAX_TURN: f64 = std::f64::consts::PI - 1e-6;
 
-/// Turning angle at W index `c` between neighbours `a` and `b`.
-fn turn(w: &Work, a: usize, c: usize, b: usize) -> f64 {
-    angle_between(&(w.pts[c] - w.pts[a]), &(w.pts[b] - w.pts[c]))
+/// A corner: a W sample (its anchor), moved by `off` for corners that stand off the target
+/// (the two corners that replace a bend over the limit where the legs leave no room).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Corner {
+    i: usize,
+    off: Vec3,
+}
+
+impl Corner {
+    fn at(i: usize) -> Corner {
+        Corner {
+            i,
+            off: Vec3::zeros(),
+        }
+    }
+
+    fn pos(&self, w: &Work) -> Point3 {
+        w.pts[self.i] + self.off
+    }
 }
 
 /// Angle at each corner of the list (0 at the ends).
-fn angles(w: &Work, cs: &[usize]) -> Vec<f64> {
+fn angles(w: &Work, cs: &[Corner]) -> Vec<f64> {
     let mut th = vec![0.0; cs.len()];
     for k in 1..cs.len().saturating_sub(1) {
-        th[k] = turn(w, cs[k - 1], cs[k], cs[k + 1]);
+        let (a, c, b) = (cs[k - 1].pos(w), cs[k].pos(w), cs[k + 1].pos(w));
+        th[k] = angle_between(&(c - a), &(b - c));
     }
     th
 }
 
 /// Straight between tangent points of corners k and k+1, and the least it must be.
-fn straight(w: &Work, cs: &[usize], th: &[f64], k: usize, p: &Params) -> (f64, f64) {
-    let len = (w.pts[cs[k + 1]] - w.pts[cs[k]]).norm();
+fn straight(w: &Work, cs: &[Corner], th: &[f64], k: usize, p: &Params) -> (f64, f64) {
+    let len = (cs[k + 1].pos(w) - cs[k].pos(w)).norm();
     let l = len - setback(p.r, th[k].min(MAX_TURN)) - setback(p.r, th[k + 1].min(MAX_TURN));
     let need = if k == 0 || k + 2 == cs.len() {
         0.0
@@ -242,7 +259,7 @@ fn straight(w: &Work, cs: &[usize], th: &[f64], k: usize, p: &Params) -> (f64, f
 }
 
 /// True when every straight and bend in `cs[lo..=hi]` (corner positions) is legal.
-fn legal_around(w: &Work, cs: &[usize], lo: usize, hi: usize, p: &Params) -> bool {
+fn legal_around(w: &Work, cs: &[Corner], lo: usize, hi: usize, p: &Params) -> bool {
     let th = angles(w, cs);
     let lo = lo.saturating_sub(2);
     let hi = (hi + 2).min(cs.len() - 1);
@@ -257,7 +274,7 @@ fn legal_around(w: &Work, cs: &[usize], lo: usize, hi: usize, p: &Params) -> boo
 
 /// Step 3: enforce min bend, min straight and max bend by removing, merging and splitting.
 /// Returns true when some corner could not be made legal.
-fn enforce(w: &Work, cs: &mut Vec<usize>, p: &Params) -> bool {
+fn enforce(w: &Work, cs: &mut Vec<Corner>, p: &Params) -> bool {
     let mut gave_up: BTreeSet<usize> = BTreeSet::new();
     let cap = 4 * cs.len() + 100;
     for _ in 0..cap {
@@ -290,14 +307,16 @@ fn enforce(w: &Work, cs: &mut Vec<usize>, p: &Params) -> bool {
             } else if b_end {
                 cs.remove(a);
             } else {
-                let (sa, sb) = (w.sharp[cs[a]], w.sharp[cs[b]]);
+                let virt = |c: &Corner| c.off != Vec3::zeros();
+                let sa = w.sharp[cs[a].i] || virt(&cs[a]);
+                let sb = w.sharp[cs[b].i] || virt(&cs[b]);
                 if !sa && !sb {
                     // Merge two smooth corners into one at the middle of their stretch.
-                    let mid = 0.5 * (w.s[cs[a]] + w.s[cs[b]]);
-                    let j = nearest_index(&w.s, mid, cs[a], cs[b]);
-                    cs[a] = j;
+                    let mid = 0.5 * (w.s[cs[a].i] + w.s[cs[b].i]);
+                    let j = nearest_index(&w.s, mid, cs[a].i, cs[b].i);
+                    cs[a] = Corner::at(j);
                     cs.remove(b);
-                    if cs[a - 1] == j || cs.get(a + 1) == Some(&j) {
+                    if cs[a - 1].i == j || cs.get(a + 1).is_some_and(|c| c.i == j) {
                         cs.remove(a);
                     }
                 } else {
@@ -318,56 +337,119 @@ fn enforce(w: &Work, cs: &mut Vec<usize>, p: &Params) -> bool {
             }
             continue;
         }
-        // (c) Bends over the limit: split the largest one not given up on.
+        // (c) Bends over the limit: fix the largest one not given up on.
         let over = (1..m.saturating_sub(1))
-            .filter(|&k| th[k] > p.max_bend + 1e-12 && !gave_up.contains(&cs[k]))
+            .filter(|&k| th[k] > p.max_bend + 1e-12 && !gave_up.contains(&cs[k].i))
             .max_by(|&a, &b| th[a].total_cmp(&th[b]));
         if let Some(k) = over {
-            let t = th[k];
-            let c = cs[k];
-            let a = (p.min_straight + 2.0 * setback(p.r, 0.5 * t))
-                / (2.0 * (0.5 * t).cos().max(1e-6))
-                * 1.05
-                + w.h;
-            let (sp, sq) = (w.s[cs[k - 1]], w.s[cs[k + 1]]);
-            let (s1, s2) = (w.s[c] - a, w.s[c] + a);
-            if s1 > sp && s2 < sq {
-                let i1 = nearest_index(&w.s, s1, cs[k - 1], c);
-                let i2 = nearest_index(&w.s, s2, c, cs[k + 1]);
-                let mut trial = cs.clone();
-                trial[k] = i1;
-                trial.insert(k + 1, i2);
-                let ok = i1 > cs[k - 1] && i2 < cs[k + 1] && {
-                    let th2 = angles(w, &trial);
-                    (k.saturating_sub(2)..(k + 3).min(trial.len() - 1)).all(|j| {
-                        let (l, need) = straight(w, &trial, &th2, j, p);
-                        l >= need - 1e-9
-                    })
-                };
-                if ok {
-                    *cs = trial;
-                    continue;
+            match fix_over_limit(w, cs, k, th[k], p) {
+                Some(trial) => *cs = trial,
+                None => {
+                    gave_up.insert(cs[k].i);
                 }
             }
-            // No room to split: drop the corner when that lowers the largest bend around it
-            // (the deviation it costs is measured and reported).
-            let mut trial = cs.clone();
-            trial.remove(k);
-            let th2 = angles(w, &trial);
-            let around = th2[k.saturating_sub(1)..=k.min(trial.len() - 1)]
-                .iter()
-                .fold(0.0f64, |a, &b| a.max(b));
-            if around < t - 1e-9 {
-                *cs = trial;
-                continue;
-            }
-            gave_up.insert(c);
             continue;
         }
         break;
     }
     let th = angles(w, cs);
     (1..cs.len().saturating_sub(1)).any(|k| th[k] > p.max_bend + 1e-12)
+}
+
+/// Candidates that replace the over-limit corner k (turning `t`) by bends within the limit;
+/// returns the legal one with the smallest deviation over the affected spans.
+///
+/// With d_in, d_out the legs, b̂ = (d_in − d_out)/|·| (outward bisector) and
+/// ŵ = (d_in + d_out)/|·| (d_in = sin(θ/2)·b̂ + cos(θ/2)·ŵ), two corners C ± (ℓ/2)·ŵ + h·b̂
+/// with a straight ℓ = s_min + 2R·tan(θ/4) between them turn about θ/2 each:
+/// * h = −(ℓ/2)·tan(θ/2) puts them on the legs (no deviation on the legs, the tip is cut);
+/// * h = −(ℓ/2)·tan(θ/4) balances the tip cut against the legs' tilt (for short legs);
+/// * h = 0 and h = +(ℓ/2)·tan(θ/4) (past the tip) when the legs are too short for those;
+/// * or the corner is dropped, when the bends around it stay legal.
+fn fix_over_limit(w: &Work, cs: &[Corner], k: usize, t: f64, p: &Params) -> Option<Vec<Corner>> {
+    let c = cs[k].pos(w);
+    let d0 = (c - cs[k - 1].pos(w)).normalize();
+    let d1 = (cs[k + 1].pos(w) - c).normalize();
+    let bo = d0 - d1;
+    let bo = if bo.norm() > 1e-9 { bo.normalize() } else { d0 };
+    let wv = d0 + d1;
+    let wv = if wv.norm() > 1e-6 {
+        wv.normalize()
+    } else {
+        any_perpendicular(&d0)
+    };
+    let mut cands: Vec<Vec<Corner>> = Vec::new();
+    for grow in [1.0, 1.5, 2.5, 4.0] {
+        let l = (p.min_straight + 2.0 * setback(p.r, 0.5 * t)) * grow + 2.0 * w.h;
+        let half = 0.5 * l;
+        let q = half * (0.25 * t).tan();
+        for h in [-half * (0.5 * t).tan(), -q, 0.0, q] {
+            if !h.is_finite() || h.abs() > 1e4 {
+                continue;
+            }
+            let q1 = c - wv * half + bo * h;
+            let q2 = c + wv * half + bo * h;
+            // On the legs, anchor the corners at their own target samples.
+            let on_legs = (h + half * (0.5 * t).tan()).abs() < 1e-12;
+            let (c1, c2) = if on_legs {
+                let a = half / (0.5 * t).cos().max(1e-9);
+                let (sp, sq) = (w.s[cs[k - 1].i], w.s[cs[k + 1].i]);
+                let (s1, s2) = (w.s[cs[k].i] - a, w.s[cs[k].i] + a);
+                if !(s1 > sp && s2 < sq) {
+                    continue;
+                }
+                let i1 = nearest_index(&w.s, s1, cs[k - 1].i, cs[k].i);
+                let i2 = nearest_index(&w.s, s2, cs[k].i, cs[k + 1].i);
+                if i1 <= cs[k - 1].i || i2 >= cs[k + 1].i {
+                    continue;
+                }
+                (Corner::at(i1), Corner::at(i2))
+            } else {
+                let i = cs[k].i;
+                (
+                    Corner {
+                        i,
+                        off: q1 - w.pts[i],
+                    },
+                    Corner {
+                        i,
+                        off: q2 - w.pts[i],
+                    },
+                )
+            };
+            let mut trial = cs.to_vec();
+            trial[k] = c1;
+            trial.insert(k + 1, c2);
+            cands.push(trial);
+        }
+    }
+    let mut drop = cs.to_vec();
+    drop.remove(k);
+    cands.push(drop);
+    let mut best: Option<(f64, Vec<Corner>)> = None;
+    for trial in cands {
+        let th2 = angles(w, &trial);
+        let lo = k.saturating_sub(2);
+        let hi = (k + 3).min(trial.len() - 1);
+        let straights_ok = (lo..hi).all(|j| {
+            let (l, need) = straight(w, &trial, &th2, j, p);
+            l >= need - 1e-9
+        });
+        // The bends around must all be legal (dropping a corner must not pass the excess on to
+        // its neighbours, which would unravel a tight turn corner by corner).
+        let worst = th2[lo..=hi].iter().fold(0.0f64, |a, &b| a.max(b));
+        let bends_ok = worst <= p.max_bend + 1e-12;
+        if !(straights_ok && bends_ok) {
+            continue;
+        }
+        let dev = (lo..hi)
+            .map(|j| span_deviation(w, &trial, j, p.r).0)
+            .fold(0.0, f64::max);
+        if best.as_ref().is_none_or(|b| dev < b.0) {
+            best = Some((dev, trial));
+        }
+    }
+    best.map(|b| b.1)
 }
 
 /// Index in `s[lo+1..hi]` (exclusive ends) nearest to `x`; `lo` or `hi` when there is none inside.
@@ -460,17 +542,18 @@ pub(crate) fn any_perpendicular(d: &Vec3) -> Vec3 {
 
 /// Deviation of span (cs[k], cs[k+1]); returns (deviation, W index of the worst target sample,
 /// the worst target sample's distance).
-fn span_deviation(w: &Work, cs: &[usize], k: usize, r: f64) -> (f64, usize, f64) {
-    let (a, b) = (cs[k], cs[k + 1]);
+fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> (f64, usize, f64) {
+    let (pa, pb) = (cs[k].pos(w), cs[k + 1].pos(w));
+    let (a, b) = (cs[k].i, cs[k + 1].i);
     let arc_a = (k > 0)
-        .then(|| fillet(&w.pts[cs[k - 1]], &w.pts[a], &w.pts[b], r))
+        .then(|| fillet(&cs[k - 1].pos(w), &pa, &pb, r))
         .flatten();
     let arc_b = (k + 2 < cs.len())
-        .then(|| fillet(&w.pts[a], &w.pts[b], &w.pts[cs[k + 2]], r))
+        .then(|| fillet(&pa, &pb, &cs[k + 2].pos(w), r))
         .flatten();
     // The straight between tangent points (corner points where there is no arc).
-    let s0 = arc_a.map_or(w.pts[a], |c| c.point(c.th));
-    let s1 = arc_b.map_or(w.pts[b], |c| c.point(0.0));
+    let s0 = arc_a.map_or(pa, |c| c.point(c.th));
+    let s1 = arc_b.map_or(pb, |c| c.point(0.0));
     // (a) Target samples of this stretch to the bent wire (both arcs and the straight).
     let mut worst = (0.0f64, a);
     for i in a..=b {
@@ -549,14 +632,14 @@ impl Ord for Queued {
 }
 
 /// Step 4: split the worst spans while it helps and stays legal.
-fn refine(w: &Work, cs: &mut Vec<usize>, p: &Params) {
+fn refine(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
     let mut heap = BinaryHeap::new();
     for k in 0..cs.len() - 1 {
         let (d, _, _) = span_deviation(w, cs, k, p.r);
         heap.push(Queued {
             dev: d,
-            a: cs[k],
-            b: cs[k + 1],
+            a: cs[k].i,
+            b: cs[k + 1].i,
         });
     }
     let cap = 20 * w.pts.len().min(100_000) + 100;
@@ -566,13 +649,17 @@ fn refine(w: &Work, cs: &mut Vec<usize>, p: &Params) {
         if iters > cap || q.dev <= p.tol {
             break;
         }
-        // Still a span of the current corners?
-        let Ok(k) = cs.binary_search(&q.a) else {
-            continue;
-        };
-        if cs.get(k + 1) != Some(&q.b) {
+        // Still a span of the current corners (with samples inside to split at)?
+        if q.b <= q.a + 1 {
             continue;
         }
+        let first = cs.partition_point(|c| c.i < q.a);
+        let Some(k) = (first..cs.len().saturating_sub(1))
+            .take_while(|&j| cs[j].i == q.a)
+            .find(|&j| cs[j + 1].i == q.b)
+        else {
+            continue;
+        };
         let (dev, worst_i, _) = span_deviation(w, cs, k, p.r);
         if (dev - q.dev).abs() > 1e-12 {
             heap.push(Queued { dev, ..q });
@@ -592,7 +679,7 @@ fn refine(w: &Work, cs: &mut Vec<usize>, p: &Params) {
             }
             tried.push(cand);
             let mut trial = cs.clone();
-            trial.insert(k + 1, cand);
+            trial.insert(k + 1, Corner::at(cand));
             if !legal_around(w, &trial, k, k + 2, p) {
                 continue;
             }
@@ -609,8 +696,8 @@ fn refine(w: &Work, cs: &mut Vec<usize>, p: &Params) {
                     let (d, _, _) = span_deviation(w, cs, j, p.r);
                     heap.push(Queued {
                         dev: d,
-                        a: cs[j],
-                        b: cs[j + 1],
+                        a: cs[j].i,
+                        b: cs[j + 1].i,
                     });
                 }
                 done = true;
@@ -623,10 +710,11 @@ fn refine(w: &Work, cs: &mut Vec<usize>, p: &Params) {
 
 /// Discretise `target` (mm, deduplicated, ≥ 2 points) into a corner polyline.
 pub(crate) fn discretize(target: &[Point3], p: &Params) -> Discretized {
-    let (w, mut cs) = Work::new(target, p);
+    let (w, idx) = Work::new(target, p);
+    let mut cs: Vec<Corner> = idx.into_iter().map(Corner::at).collect();
     // Drop corners where the wire does not turn (e.g. pitch points on straight stretches).
     let th = angles(&w, &cs);
-    let keep: Vec<usize> = (0..cs.len())
+    let keep: Vec<Corner> = (0..cs.len())
         .filter(|&k| k == 0 || k + 1 == cs.len() || th[k] > 1e-9)
         .map(|k| cs[k])
         .collect();
@@ -638,7 +726,7 @@ pub(crate) fn discretize(target: &[Point3], p: &Params) -> Discretized {
     }
     let (deviation, worst_s) = measure(&w, &cs, p.r);
     Discretized {
-        corners: cs.iter().map(|&i| w.pts[i]).collect(),
+        corners: cs.iter().map(|c| c.pos(&w)).collect(),
         deviation,
         worst_s,
         limited,
@@ -646,7 +734,7 @@ pub(crate) fn discretize(target: &[Point3], p: &Params) -> Discretized {
 }
 
 /// Step 5 over all spans: (deviation, arclength of the worst span's start).
-fn measure(w: &Work, cs: &[usize], r: f64) -> (f64, f64) {
+fn measure(w: &Work, cs: &[Corner], r: f64) -> (f64, f64) {
     let mut best = (0.0, 0.0);
     for k in 0..cs.len() - 1 {
         let (d, i, _) = span_deviation(w, cs, k, r);
@@ -679,7 +767,7 @@ pub(crate) fn deviation_of(target: &[Point3], corners: &[Point3], r: f64, tol: f
         let i = (from..w.pts.len())
             .min_by(|&a, &b| (w.pts[a] - c).norm().total_cmp(&(w.pts[b] - c).norm()))
             .unwrap_or(from);
-        cs.push(i);
+        cs.push(Corner::at(i));
         from = i;
     }
     measure(&w, &cs, r).0
@@ -760,18 +848,17 @@ mod tests {
             [40.0, 0.0, 0.0],
             [40.0 + 40.0 * a.cos(), 40.0 * a.sin(), 0.0],
         ]);
-        let d = discretize(&t, &params(2.8));
-        assert_eq!(d.corners.len(), 4);
         let p = params(2.8);
-        let th1 = angle_between(
-            &(d.corners[1] - d.corners[0]),
-            &(d.corners[2] - d.corners[1]),
-        );
-        assert!(
-            th1 < p.max_bend && th1 > 70f64.to_radians(),
-            "{}",
-            th1.to_degrees()
-        );
+        let d = discretize(&t, &p);
+        assert!(d.corners.len() >= 4, "{:?}", d.corners);
+        let c = &d.corners;
+        for k in 1..c.len() - 1 {
+            let th = angle_between(&(c[k] - c[k - 1]), &(c[k + 1] - c[k]));
+            assert!(th <= p.max_bend + 1e-9, "bend {k}: {}", th.to_degrees());
+        }
+        // Splitting on the legs would cut the tip by a·sin 80° ≈ 19 mm; the chosen split
+        // deviates less, but it cannot be exact.
+        assert!(d.deviation > 0.5 && d.deviation < 10.0, "{}", d.deviation);
         // A hairpin 1 mm wide: two 90° bends need 2 mm of straight plus two 0.5 mm setbacks
         // between them, so the legs end up ≥ 3 mm apart and the deviation is ≥ 1 mm.
         let t = pts(&[

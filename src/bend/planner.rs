@@ -444,7 +444,37 @@ fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
             extra_dev = off;
         }
     }
-    let d = discretize(&target, &ctx.params);
+    // Discretise with the sharp target vertices kept as corners and, as a fallback for jagged
+    // targets whose sharp vertices crowd each other, with corners at the pitch only; keep the
+    // result with fewer bends over the limit, then the smaller deviation.
+    let d = {
+        let a = discretize(&target, &ctx.params);
+        let over = |d: &crate::bend::discretize::Discretized| {
+            d.corners
+                .windows(3)
+                .filter(|c| {
+                    crate::geom::angle_between(&(c[1] - c[0]), &(c[2] - c[1]))
+                        > ctx.params.max_bend + 1e-9
+                })
+                .count()
+        };
+        if over(&a) == 0 && a.deviation <= tol {
+            a
+        } else {
+            let b = discretize(
+                &target,
+                &Params {
+                    sharp: std::f64::consts::PI,
+                    ..ctx.params
+                },
+            );
+            if (over(&b), b.deviation) < (over(&a), a.deviation) {
+                b
+            } else {
+                a
+            }
+        }
+    };
     let r = lim.die_radius_mm;
     // Steps, keeping the roll axis in range where it is limited.
     let mut rule = RollRule {
@@ -584,6 +614,14 @@ fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
             } else {
                 ""
             }
+        ));
+    }
+    // A wire much shorter than its path lost turns the limits could not bend: say so.
+    let path_len = crate::geom::polyline_length(&target);
+    if developed < 0.9 * path_len {
+        warnings.push(format!(
+            "the wire is {developed:.1} mm long but its path {path_len:.1} mm: turns tighter \
+             than the machine can bend were cut short; check this wire or use a smaller --size"
         ));
     }
     // Joints: nodes on this piece that other paths (or this one again) also visit.
