@@ -145,6 +145,36 @@ fn bad_inputs_get_clear_messages() {
     );
 }
 
+#[test]
+fn keep_edges_survive_merging() {
+    let dir = tempfile::tempdir().unwrap();
+    // The diagonal of the cube's top face (z = 1), through its centre vertex.
+    let keep = dir.path().join("keep.obj");
+    std::fs::write(&keep, "v -1 -1 1\nv 0 0 1\nv 1 1 1\nl 1 2 3\n").unwrap();
+    let out = dir.path().join("k.json");
+    let net = generate(
+        "cube.obj",
+        &[
+            "--no-remesh",
+            "--regions",
+            "6",
+            "--keep-edges",
+            keep.to_str().unwrap(),
+        ],
+        &out,
+    );
+    assert_eq!(net.meta["options"]["user_edges"], 2);
+    let on_diagonal = |p: &Point3| (p.z - 1.0).abs() < 1e-9 && (p.x - p.y).abs() < 1e-9;
+    let kept: Vec<_> = net
+        .curves
+        .iter()
+        .filter(|c| c.points.iter().all(on_diagonal))
+        .collect();
+    assert!(!kept.is_empty(), "the user diagonal is not in the network");
+    let len: f64 = kept.iter().map(|c| c.length()).sum();
+    assert!((len - 8f64.sqrt()).abs() < 1e-9, "{len}");
+}
+
 /// The properties of the paper's constraints on a real model: after merging, the retained edges
 /// are connected per component, every kept critical point is on them, and user edges are kept.
 fn check_properties(name: &str, triangles: usize) {

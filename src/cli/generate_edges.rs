@@ -114,8 +114,11 @@ fn summary(s: &EdgesStats) -> Vec<String> {
         s.regions, s.components, s.user_edges
     ));
     out.push(format!(
-        "network: {} segments, {} nodes, {} wires (Euler bound)",
-        s.segments, s.nodes, s.wires_euler
+        "network: {} segments, {} nodes; smoothed curves within {:.4e} ({:.3}%) of the input",
+        s.segments,
+        s.nodes,
+        s.smoothed_distance_max,
+        pct(s.smoothed_distance_max)
     ));
     let times: Vec<String> = s
         .times
