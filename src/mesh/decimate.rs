@@ -120,18 +120,31 @@ pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
     // Step 2: candidates.
     let mut version = vec![0u32; nv];
     let mut heap = BinaryHeap::new();
+    // One entry per edge: the cheaper direction that keeps the boundary in place (a boundary
+    // vertex may only move along a boundary edge). In the heap order "greater" is cheaper.
     let push =
         |heap: &mut BinaryHeap<Cand>, q: &[Quadric], d: &DynMesh, v: &[u32], a: u32, b: u32| {
+            let boundary_edge = d.edge_tris(a, b).1 == 1;
+            let mut best: Option<Cand> = None;
             for (r, s) in [(a, b), (b, a)] {
+                if d.boundary[r as usize] && !boundary_edge {
+                    continue;
+                }
                 let mut qs = q[r as usize];
                 add(&mut qs, &q[s as usize]);
-                heap.push(Cand {
+                let c = Cand {
                     cost: eval(&qs, &d.pos[s as usize]).max(0.0),
                     r,
                     s,
                     vr: v[r as usize],
                     vs: v[s as usize],
-                });
+                };
+                if best.as_ref().is_none_or(|b| c > *b) {
+                    best = Some(c);
+                }
+            }
+            if let Some(c) = best {
+                heap.push(c);
             }
         };
     for (a, b) in d.edges() {
