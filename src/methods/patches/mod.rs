@@ -1,1 +1,4 @@
 //! Method `patches`: view-independent wire art by Coons-patch manifold fitting (2025).
+
+pub mod coons;
+pub mod template;
