@@ -28,7 +28,12 @@ pub fn bernstein(t: f64) -> [f64; 4] {
 /// Derivatives of the cubic Bernstein polynomials at `t`.
 pub fn bernstein_d(t: f64) -> [f64; 4] {
     let s = 1.0 - t;
-    [-3.0 * s * s, 3.0 * s * s - 6.0 * s * t, 6.0 * s * t - 3.0 * t * t, 3.0 * t * t]
+    [
+        -3.0 * s * s,
+        3.0 * s * s - 6.0 * s * t,
+        6.0 * s * t - 3.0 * t * t,
+        3.0 * t * t,
+    ]
 }
 
 /// Number of control points that influence one Coons patch.
@@ -183,7 +188,10 @@ impl Basis {
     /// Samples at given `(patch, u, v)` with unit cells.
     pub fn at(t: &Template, points: &[(usize, f64, f64)]) -> Basis {
         Basis {
-            samples: points.iter().map(|&(p, u, v)| weights(t, p, u, v)).collect(),
+            samples: points
+                .iter()
+                .map(|&(p, u, v)| weights(t, p, u, v))
+                .collect(),
             patch: points.iter().map(|p| p.0).collect(),
             uv: points.iter().map(|p| (p.1, p.2)).collect(),
             cell: vec![1.0; points.len()],
@@ -223,8 +231,11 @@ impl Basis {
             s.pos.push(Point3::from(p));
             s.su.push(pu);
             s.sv.push(pv);
-            s.normal
-                .push(if len > 1e-300 { cr / len } else { Vec3::zeros() });
+            s.normal.push(if len > 1e-300 {
+                cr / len
+            } else {
+                Vec3::zeros()
+            });
             s.area.push(len * cell);
         }
         s
@@ -290,7 +301,16 @@ mod tests {
             assert!((s - t.curve_point(left.curve, tv)).norm() < 1e-12);
             // Partials against central differences.
             let (u, v, h) = (0.37, 0.61, 1e-6);
-            let b = Basis::at(&t, &[(p, u, v), (p, u + h, v), (p, u - h, v), (p, u, v + h), (p, u, v - h)]);
+            let b = Basis::at(
+                &t,
+                &[
+                    (p, u, v),
+                    (p, u + h, v),
+                    (p, u - h, v),
+                    (p, u, v + h),
+                    (p, u, v - h),
+                ],
+            );
             let s = b.eval(&t.controls);
             let fu = (s.pos[1] - s.pos[2]) / (2.0 * h);
             let fv = (s.pos[3] - s.pos[4]) / (2.0 * h);
@@ -308,7 +328,11 @@ mod tests {
         let four_pi = 4.0 * std::f64::consts::PI;
         assert!((a - four_pi).abs() / four_pi < 0.08, "area {a}");
         // Outward normals.
-        assert!(s.pos.iter().zip(&s.normal).all(|(p, n)| p.coords.dot(n) > 0.5));
+        assert!(s
+            .pos
+            .iter()
+            .zip(&s.normal)
+            .all(|(p, n)| p.coords.dot(n) > 0.5));
     }
 
     #[test]

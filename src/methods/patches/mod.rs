@@ -1,4 +1,5 @@
 //! Method `patches`: view-independent wire art by Coons-patch manifold fitting (2025).
 
 pub mod coons;
+pub mod energy;
 pub mod template;

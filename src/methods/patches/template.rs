@@ -374,7 +374,9 @@ impl Template {
     pub fn curve_point(&self, c: usize, t: f64) -> Point3 {
         let [a, b, cc, d] = self.curves[c].map(|i| self.controls[i].coords);
         let s = 1.0 - t;
-        Point3::from(a * (s * s * s) + b * (3.0 * s * s * t) + cc * (3.0 * s * t * t) + d * (t * t * t))
+        Point3::from(
+            a * (s * s * s) + b * (3.0 * s * s * t) + cc * (3.0 * s * t * t) + d * (t * t * t),
+        )
     }
 
     /// Centroid of all control points.
@@ -435,10 +437,14 @@ mod tests {
 
     #[test]
     fn obj_quads_and_errors() {
-        let cube = "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n\
+        let cube =
+            "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n\
                     f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
         let t = Template::from_obj_str("cube.obj", cube).unwrap();
-        assert_eq!((t.patches.len(), t.curves.len(), t.n_controls()), (6, 12, 32));
+        assert_eq!(
+            (t.patches.len(), t.curves.len(), t.n_controls()),
+            (6, 12, 32)
+        );
         let c = t.curves[0];
         let (a, b) = (t.controls[c[0]], t.controls[c[3]]);
         assert!((t.controls[c[1]] - (a + (b - a) / 3.0)).norm() < 1e-12);
@@ -457,7 +463,10 @@ mod tests {
         let t = Template::concat(&[a.clone(), b.clone()]);
         assert_eq!(t.n_corners, 50);
         assert_eq!(t.curves.len(), 96);
-        assert!(t.curves.iter().all(|c| c[0] < 50 && c[3] < 50 && c[1] >= 50));
+        assert!(t
+            .curves
+            .iter()
+            .all(|c| c[0] < 50 && c[3] < 50 && c[1] >= 50));
         assert_eq!(t.curve_point(60, 0.3), b.curve_point(12, 0.3));
     }
 }
