@@ -2,4 +2,5 @@
 
 pub mod coons;
 pub mod energy;
+pub mod optim;
 pub mod template;
