@@ -102,8 +102,9 @@ pub fn evaluate(
         return Err(EvalError::EmptyModel { name: name.into() });
     }
     let res = opts.resolution.max(16);
-    let radius = opts.wire_radius * res as f64;
-    let close = (opts.close * res as f64).round() as usize;
+    // At least 0.75 px so thin wires never fall between pixel centres.
+    let radius = (opts.wire_radius * res as f64).max(0.75);
+    let close = ((opts.close * res as f64).round() as usize).max(1);
     let mut ious = Vec::new();
     let mut hus = Vec::new();
     for view in raster::eval_views() {

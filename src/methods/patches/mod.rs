@@ -3,4 +3,6 @@
 pub mod coons;
 pub mod energy;
 pub mod optim;
+pub mod saliency;
 pub mod template;
+pub mod trim;

@@ -1,0 +1,228 @@
+//! Wire trimming (paper §3.4): greedily delete the boundary curves that matter least to the
+//! silhouettes while keeping the network connected.
+//!
+//! Steps: (1) render the target's silhouettes from 9 views ([`raster::trim_views`]: 8 around
+//! at 15° elevation and one from the top); (2) for a set of kept curves, draw them in every
+//! view, fill each drawing's outer contour ([`raster::fill_outer_contour`], our equivalent of
+//! the paper's alpha shape) and score the mean IoU with the target; (3) repeatedly remove the
+//! curve whose removal keeps the score highest, among those whose removal does not split the
+//! network into more components, until `curves` remain or the best score would fall below
+//! `min_score_ratio` × the untrimmed score.
+
+use crate::eval::raster::{self, Frame, Image, View};
+use crate::geom::Point3;
+use crate::network::UnionFind;
+
+/// Options of the trimming.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrimOptions {
+    /// Stop when this many curves remain.
+    pub curves: usize,
+    /// Stop before the mean IoU would fall below this fraction of the untrimmed mean IoU.
+    pub min_score_ratio: f64,
+    /// Pixels per image side.
+    pub resolution: usize,
+    /// Wire radius as a fraction of the image side.
+    pub wire_radius: f64,
+    /// Gap-closing radius of the contour fill as a fraction of the image side.
+    pub close: f64,
+}
+
+impl Default for TrimOptions {
+    fn default() -> TrimOptions {
+        TrimOptions {
+            curves: 35,
+            min_score_ratio: 0.9,
+            resolution: 128,
+            wire_radius: 0.005,
+            close: 0.015,
+        }
+    }
+}
+
+/// The result of trimming.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trimmed {
+    /// Indices of the kept curves, ascending.
+    pub kept: Vec<usize>,
+    /// Mean IoU before trimming.
+    pub initial_score: f64,
+    /// Mean IoU of the kept curves.
+    pub score: f64,
+}
+
+/// Number of connected components of the graph of `curves[i]` for kept `i` (nodes without
+/// a kept curve do not count).
+pub fn components(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> usize {
+    let mut uf = UnionFind::new(n_nodes);
+    let mut used = vec![false; n_nodes];
+    for (i, &(a, b)) in ends.iter().enumerate() {
+        if kept[i] {
+            uf.union(a, b);
+            used[a] = true;
+            used[b] = true;
+        }
+    }
+    let mut roots: Vec<usize> = (0..n_nodes).filter(|&v| used[v]).map(|v| uf.find(v)).collect();
+    roots.sort_unstable();
+    roots.dedup();
+    roots.len()
+}
+
+/// Trim `polylines` (one per curve, with end nodes `ends`) against the silhouettes of the
+/// triangles `(vertices, triangles)`.
+pub fn trim(
+    polylines: &[Vec<Point3>],
+    ends: &[(usize, usize)],
+    n_nodes: usize,
+    vertices: &[Point3],
+    triangles: &[[usize; 3]],
+    opts: &TrimOptions,
+) -> Trimmed {
+    let res = opts.resolution.max(16);
+    // Thin wires would fall between pixel centres and leak the fill: at least 0.75 px.
+    let radius = (opts.wire_radius * res as f64).max(0.75);
+    let close = ((opts.close * res as f64).round() as usize).max(1);
+    let views: Vec<View> = raster::trim_views();
+    let frames: Vec<Frame> = views.iter().map(|v| Frame::fit(v, vertices, res)).collect();
+    let targets: Vec<Image> = views
+        .iter()
+        .zip(&frames)
+        .map(|(v, f)| raster::render_triangles(vertices, triangles, v, f))
+        .collect();
+    // Curves drawn once per view; a candidate's drawing is the union of its kept curves.
+    let drawn: Vec<Vec<Image>> = views
+        .iter()
+        .zip(&frames)
+        .map(|(v, f)| {
+            polylines
+                .iter()
+                .map(|pl| raster::render_polylines([pl.as_slice()], v, f, radius))
+                .collect()
+        })
+        .collect();
+    // Per view, how many kept curves cover each pixel; a candidate's drawing is the cover
+    // minus its own curve.
+    let cover = |kept: &[bool]| -> Vec<Vec<u16>> {
+        drawn
+            .iter()
+            .map(|dv| {
+                let mut c = vec![0u16; res * res];
+                for (ci, d) in dv.iter().enumerate() {
+                    if kept[ci] {
+                        for (o, &x) in c.iter_mut().zip(&d.data) {
+                            *o += x as u16;
+                        }
+                    }
+                }
+                c
+            })
+            .collect()
+    };
+    let score = |cov: &[Vec<u16>], without: Option<usize>| -> f64 {
+        let mut sum = 0.0;
+        for (vi, target) in targets.iter().enumerate() {
+            let img = Image {
+                res,
+                data: match without {
+                    Some(c) => cov[vi]
+                        .iter()
+                        .zip(&drawn[vi][c].data)
+                        .map(|(&n, &d)| n > d as u16)
+                        .collect(),
+                    None => cov[vi].iter().map(|&n| n > 0).collect(),
+                },
+            };
+            sum += raster::iou(&raster::fill_outer_contour(&img, close), target);
+        }
+        sum / targets.len() as f64
+    };
+    let mut kept = vec![true; polylines.len()];
+    let mut cov = cover(&kept);
+    let initial = score(&cov, None);
+    let mut current = initial;
+    let comps = components(ends, &kept, n_nodes);
+    while kept.iter().filter(|&&k| k).count() > opts.curves {
+        let mut best: Option<(usize, f64)> = None;
+        for c in 0..kept.len() {
+            if !kept[c] {
+                continue;
+            }
+            kept[c] = false;
+            let connected = components(ends, &kept, n_nodes) <= comps;
+            kept[c] = true;
+            if connected {
+                let s = score(&cov, Some(c));
+                if best.is_none_or(|(_, b)| s > b) {
+                    best = Some((c, s));
+                }
+            }
+        }
+        match best {
+            Some((c, s)) if s >= opts.min_score_ratio * initial => {
+                kept[c] = false;
+                cov = cover(&kept);
+                current = s;
+            }
+            _ => break,
+        }
+    }
+    Trimmed {
+        kept: (0..kept.len()).filter(|&i| kept[i]).collect(),
+        initial_score: initial,
+        score: current,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::methods::patches::template::Template;
+
+    #[test]
+    fn trims_a_sphere_to_t_curves_and_stays_connected() {
+        let t = Template::sphere24();
+        let polylines: Vec<Vec<Point3>> = (0..t.curves.len())
+            .map(|c| (0..=12).map(|k| t.curve_point(c, k as f64 / 12.0)).collect())
+            .collect();
+        let ends: Vec<(usize, usize)> = t.curves.iter().map(|c| (c[0], c[3])).collect();
+        // Target: a coarse UV sphere.
+        let (nu, nv) = (24usize, 12usize);
+        let mut verts = Vec::new();
+        for j in 0..=nv {
+            for i in 0..nu {
+                let (th, ph) = (std::f64::consts::PI * j as f64 / nv as f64, std::f64::consts::TAU * i as f64 / nu as f64);
+                verts.push(Point3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()));
+            }
+        }
+        let mut tris = Vec::new();
+        for j in 0..nv {
+            for i in 0..nu {
+                let (a, b) = (j * nu + i, j * nu + (i + 1) % nu);
+                tris.push([a, b, b + nu]);
+                tris.push([a, b + nu, a + nu]);
+            }
+        }
+        let opts = TrimOptions {
+            curves: 40,
+            min_score_ratio: 0.5,
+            resolution: 48,
+            ..Default::default()
+        };
+        let r = trim(&polylines, &ends, t.n_corners, &verts, &tris, &opts);
+        assert_eq!(r.kept.len(), 40);
+        let mut kept = vec![false; ends.len()];
+        for &k in &r.kept {
+            kept[k] = true;
+        }
+        assert_eq!(components(&ends, &kept, t.n_corners), 1);
+        assert!(r.initial_score > 0.85, "{r:?}");
+        assert!(r.score <= r.initial_score + 1e-12 || r.score > 0.8);
+        // A strict threshold stops early.
+        let strict = TrimOptions {
+            min_score_ratio: 1.01,
+            ..opts
+        };
+        assert_eq!(trim(&polylines, &ends, t.n_corners, &verts, &tris, &strict).kept.len(), 48);
+    }
+}
