@@ -1,8 +1,354 @@
 //! Method `patches`: view-independent wire art by Coons-patch manifold fitting (2025).
+//!
+//! A closed template of Coons patches (bounded by shared cubic Bézier curves) is fitted to
+//! the model; the patch boundaries become the wires. Pipeline of [`generate`]:
+//!
+//! 1. [`input`]: keep the parts above a size threshold, normalise them to [−1, 1]³ and take
+//!    area-uniform samples with outward normals (4,096 by default).
+//! 2. [`template`]: per part, `sphere24` (genus 0) or `torus24` (genus ≥ 1) unless one is
+//!    given, placed on the part's bounding box; parts' templates are concatenated.
+//! 3. [`coons`]: Eq. 1 and its partials as fixed linear maps of the control points.
+//! 4. [`energy`]: Eq. 5–16 with exact gradients; [`saliency`]: per-point stage weights.
+//! 5. [`optim`]: coarse-to-fine Adam fit (Algorithm 1).
+//! 6. [`trim`]: greedy, connected wire trimming against 9 silhouettes (§3.4).
+//! 7. Output: nodes are patch corners, curves the kept boundary curves sampled densely, in
+//!    the input's coordinates; curves through degree-2 nodes are joined.
 
 pub mod coons;
 pub mod energy;
+pub mod input;
 pub mod optim;
 pub mod saliency;
 pub mod template;
 pub mod trim;
+
+use crate::geom::{is_finite, Point3, Vec3};
+use crate::mesh::Mesh;
+use crate::network::{Curve, WireNetwork};
+use crate::progress::Progress;
+use energy::Target;
+use serde_json::json;
+use template::Template;
+
+/// Which template to fit.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TemplateChoice {
+    /// `sphere24` for genus-0 parts, `torus24` for the others.
+    Auto,
+    /// `sphere24` for every part.
+    Sphere24,
+    /// `torus24` for every part.
+    Torus24,
+    /// A quad-mesh template (placed on every part's bounding box).
+    Quads(Template),
+}
+
+/// Options of method `patches`.
+#[derive(Debug, Clone)]
+pub struct PatchesOptions {
+    /// Template selection.
+    pub template: TemplateChoice,
+    /// Target number of curves after trimming.
+    pub curves: usize,
+    /// Seed of the surface sampling.
+    pub seed: u64,
+    /// Number of target samples.
+    pub points: usize,
+    /// Parts smaller than this fraction of the largest part's area are ignored.
+    pub min_part_fraction: f64,
+    /// Points per output curve polyline.
+    pub points_per_curve: usize,
+    /// Fit options (iterations, learning rate, stage weights).
+    pub fit: optim::FitOptions,
+    /// Trimming options (`curves` is taken from [`PatchesOptions::curves`]).
+    pub trim: trim::TrimOptions,
+}
+
+impl Default for PatchesOptions {
+    fn default() -> PatchesOptions {
+        PatchesOptions {
+            template: TemplateChoice::Auto,
+            curves: 35,
+            seed: 1,
+            points: 4096,
+            min_part_fraction: 0.05,
+            points_per_curve: 24,
+            fit: optim::FitOptions::default(),
+            trim: trim::TrimOptions::default(),
+        }
+    }
+}
+
+/// Errors of method `patches`.
+#[derive(Debug, thiserror::Error)]
+pub enum PatchesError {
+    /// No triangles.
+    #[error("the model has no triangles; give a triangle mesh with some area")]
+    EmptyMesh,
+    /// A coordinate is NaN or infinite.
+    #[error("vertex {vertex} has a non-finite coordinate; fix the model file")]
+    NonFinite {
+        /// 1-based vertex number.
+        vertex: usize,
+    },
+    /// All triangles have zero area, or all vertices coincide.
+    #[error("the model has no surface area (all triangles are degenerate or all vertices coincide)")]
+    Degenerate,
+    /// The fit produced non-finite coordinates.
+    #[error("the fit diverged (non-finite control points); try fewer --iterations or another --seed")]
+    Diverged,
+}
+
+/// Place `template` (built about the origin, unit size) on the box `(center, half)`.
+fn place(mut t: Template, center: Point3, half: Vec3) -> Template {
+    let h = half.map(|x| x.max(0.05));
+    t.transform(|p| center + p.coords.component_mul(&h));
+    t
+}
+
+/// The template of a part of genus `genus` with normalised box `(lo, hi)`.
+fn part_template(choice: &TemplateChoice, genus: i64, lo: Point3, hi: Point3) -> Template {
+    let center = nalgebra::center(&lo, &hi);
+    let half = (hi - lo) * 0.5;
+    let torus = |half: Vec3| {
+        // torus24 is built about y with outer radius 1; turn y onto the box's thinnest axis
+        // and give the tube the box's thickness.
+        let axis = half.imin();
+        let (r_minor, r_major) = (0.3, 0.7);
+        let t = Template::torus24(r_major, r_minor);
+        let mut t = t;
+        t.transform(|p| {
+            let mut q = Point3::origin();
+            let others: Vec<usize> = (0..3).filter(|&k| k != axis).collect();
+            q[axis] = p.y / r_minor * half[axis].max(0.05);
+            q[others[0]] = p.x * half[others[0]].max(0.05);
+            q[others[1]] = p.z * half[others[1]].max(0.05);
+            center + q.coords
+        });
+        t
+    };
+    match choice {
+        TemplateChoice::Sphere24 => place(Template::sphere24(), center, half),
+        TemplateChoice::Torus24 => torus(half),
+        TemplateChoice::Auto if genus >= 1 => torus(half),
+        TemplateChoice::Auto => place(Template::sphere24(), center, half),
+        TemplateChoice::Quads(q) => {
+            // Map the quad mesh's own box onto the part's box.
+            let b = crate::geom::Aabb::from_points(&q.controls).expect("a template has controls");
+            let (qc, qh) = (b.center(), b.size() * 0.5);
+            let mut t = q.clone();
+            t.transform(|p| {
+                let d = p - qc;
+                center + Vec3::new(
+                    d.x / qh.x.max(1e-12) * half.x.max(0.05),
+                    d.y / qh.y.max(1e-12) * half.y.max(0.05),
+                    d.z / qh.z.max(1e-12) * half.z.max(0.05),
+                )
+            });
+            t
+        }
+    }
+}
+
+/// Generate a wire network from `mesh` by Coons-patch manifold fitting.
+pub fn generate(mesh: &Mesh, opts: &PatchesOptions, progress: &dyn Progress) -> Result<WireNetwork, PatchesError> {
+    if mesh.triangles.is_empty() {
+        return Err(PatchesError::EmptyMesh);
+    }
+    if let Some(v) = mesh.vertices.iter().position(|p| !is_finite(p)) {
+        return Err(PatchesError::NonFinite { vertex: v + 1 });
+    }
+    // 1. Parts, normalisation, samples.
+    let parts = input::parts(mesh, opts.min_part_fraction);
+    if parts.is_empty() {
+        return Err(PatchesError::Degenerate);
+    }
+    let norm = input::normalisation(mesh, &parts).ok_or(PatchesError::Degenerate)?;
+    let (pts, nrm) = input::sample(mesh, &parts, &norm, opts.points.max(64), opts.seed);
+    let area: f64 = parts.iter().map(|p| p.area).sum::<f64>() / (norm.half * norm.half);
+    let mut target = Target::new(pts, nrm, area);
+
+    // 2. One template per part, on the part's normalised bounding box.
+    let templates: Vec<Template> = parts
+        .iter()
+        .map(|p| {
+            let b = crate::geom::Aabb::from_points(
+                p.faces
+                    .iter()
+                    .flat_map(|&f| mesh.triangles[f])
+                    .map(|v| norm.forward(&mesh.vertices[v]))
+                    .collect::<Vec<_>>()
+                    .iter(),
+            )
+            .expect("a kept part has vertices");
+            part_template(&opts.template, p.genus, b.min, b.max)
+        })
+        .collect();
+    let template = if templates.len() == 1 {
+        templates[0].clone()
+    } else {
+        Template::concat(&templates)
+    };
+
+    // 3–5. Stage weights, symmetry, fit.
+    let sil = energy::silhouette::Silhouettes::new(&target);
+    let visual = saliency::visual(&target, &sil);
+    let feature = saliency::feature(&target);
+    let uniform = vec![1.0; target.points.len()];
+    let stage_weights = [
+        uniform,
+        visual.iter().map(|s| 1.0 + 2.0 * s).collect(),
+        feature.iter().map(|s| 1.0 + 2.0 * s).collect(),
+    ];
+    let plane = energy::symmetry::detect(&target);
+    let (x, report) = optim::fit(&template, &mut target, &stage_weights, plane, &opts.fit, progress);
+    if !x.iter().all(is_finite) {
+        return Err(PatchesError::Diverged);
+    }
+
+    // 6. Trimming against the kept parts' triangles.
+    let polylines: Vec<Vec<Point3>> = {
+        let mut t = template.clone();
+        t.controls.clone_from(&x);
+        let n = opts.points_per_curve.max(2);
+        (0..t.curves.len())
+            .map(|c| (0..n).map(|k| t.curve_point(c, k as f64 / (n - 1) as f64)).collect())
+            .collect()
+    };
+    let ends: Vec<(usize, usize)> = template.curves.iter().map(|c| (c[0], c[3])).collect();
+    let mut tri_vertices = Vec::new();
+    let mut tris = Vec::new();
+    for p in &parts {
+        for &f in &p.faces {
+            let k = tri_vertices.len();
+            for v in mesh.triangles[f] {
+                tri_vertices.push(norm.forward(&mesh.vertices[v]));
+            }
+            tris.push([k, k + 1, k + 2]);
+        }
+    }
+    progress.start("trimming", 0);
+    let trim_opts = trim::TrimOptions {
+        curves: opts.curves,
+        ..opts.trim
+    };
+    let trimmed = trim::trim(&polylines, &ends, template.n_corners, &tri_vertices, &tris, &trim_opts);
+    progress.finish();
+
+    // 7. The network in input coordinates.
+    let mut net = WireNetwork::new();
+    net.nodes = x[..template.n_corners].iter().map(|p| norm.back(p)).collect();
+    for &c in &trimmed.kept {
+        net.curves.push(Curve {
+            a: ends[c].0,
+            b: ends[c].1,
+            points: polylines[c].iter().map(|p| norm.back(p)).collect(),
+        });
+    }
+    if !net.nodes.iter().chain(net.curves.iter().flat_map(|c| c.points.iter())).all(is_finite) {
+        return Err(PatchesError::Diverged);
+    }
+    net.join_degree2();
+    let r6 = |v: f64| (v * 1e6).round() / 1e6;
+    let meta = json!({
+        "method": "patches",
+        "template": template.name,
+        "parts": parts.len(),
+        "points": target.points.len(),
+        "iterations": opts.fit.iterations,
+        "seed": opts.seed,
+        "symmetry_plane": plane.map(|p| vec![r6(p.normal.x), r6(p.normal.y), r6(p.normal.z)]),
+        "template_curves": template.curves.len(),
+        "kept_curves": trimmed.kept.len(),
+        "trim_iou_initial": r6(trimmed.initial_score),
+        "trim_iou": r6(trimmed.score),
+        "chamfer": r6(report.chamfer),
+    });
+    if let serde_json::Value::Object(m) = meta {
+        net.meta = m;
+    }
+    Ok(net)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::progress::NoProgress;
+
+    /// A UV sphere mesh of radius `r` about `c`.
+    pub(crate) fn uv_sphere(r: f64, c: Vec3, nu: usize, nv: usize) -> Mesh {
+        let mut vertices = vec![Point3::from(c + Vec3::y() * r)];
+        for j in 1..nv {
+            for i in 0..nu {
+                let (th, ph) = (std::f64::consts::PI * j as f64 / nv as f64, std::f64::consts::TAU * i as f64 / nu as f64);
+                vertices.push(Point3::from(c + Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()) * r));
+            }
+        }
+        vertices.push(Point3::from(c - Vec3::y() * r));
+        let last = vertices.len() - 1;
+        let ring = |j: usize, i: usize| 1 + (j - 1) * nu + i % nu;
+        let mut triangles = Vec::new();
+        for i in 0..nu {
+            triangles.push([0, ring(1, i + 1), ring(1, i)]);
+            triangles.push([last, ring(nv - 1, i), ring(nv - 1, i + 1)]);
+        }
+        for j in 1..nv - 1 {
+            for i in 0..nu {
+                triangles.push([ring(j, i), ring(j, i + 1), ring(j + 1, i + 1)]);
+                triangles.push([ring(j, i), ring(j + 1, i + 1), ring(j + 1, i)]);
+            }
+        }
+        Mesh { vertices, triangles }
+    }
+
+    fn quick() -> PatchesOptions {
+        let mut o = PatchesOptions {
+            points: 600,
+            ..Default::default()
+        };
+        o.fit.iterations = 30;
+        o.fit.samples_per_side = 4;
+        o.trim.resolution = 40;
+        o.curves = 44;
+        o
+    }
+
+    #[test]
+    fn sphere_gives_a_connected_network_in_input_coordinates() {
+        let mesh = uv_sphere(5.0, Vec3::new(10.0, 0.0, -3.0), 16, 8);
+        let net = generate(&mesh, &quick(), &NoProgress).unwrap();
+        assert_eq!(net.components().len(), 1);
+        assert!(net.curves.len() <= 44);
+        for p in net.curves.iter().flat_map(|c| c.points.iter()) {
+            let d = (p - Point3::new(10.0, 0.0, -3.0)).norm();
+            assert!(d > 3.0 && d < 6.5, "point {p} at {d}");
+        }
+        assert_eq!(net.meta["template"], "sphere24");
+    }
+
+    #[test]
+    fn degenerate_inputs_end_cleanly() {
+        assert!(matches!(generate(&Mesh::default(), &quick(), &NoProgress), Err(PatchesError::EmptyMesh)));
+        let point = Mesh {
+            vertices: vec![Point3::new(1.0, 1.0, 1.0); 3],
+            triangles: vec![[0, 1, 2]],
+        };
+        assert!(matches!(generate(&point, &quick(), &NoProgress), Err(PatchesError::Degenerate)));
+        // A flat square and a tiny sphere both give finite networks.
+        let flat = Mesh {
+            vertices: vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(1.0, 1.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        };
+        let tiny = uv_sphere(1e-7, Vec3::zeros(), 8, 4);
+        for m in [flat, tiny] {
+            let net = generate(&m, &quick(), &NoProgress).unwrap();
+            assert!(!net.curves.is_empty());
+            assert!(net.curves.iter().flat_map(|c| c.points.iter()).all(is_finite));
+        }
+    }
+}
