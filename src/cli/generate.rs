@@ -30,10 +30,35 @@ pub struct Args {
 }
 
 /// Run `wireart generate`.
-pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let _ = (&args.model, &args.output, &args.edges, &args.patches);
+pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    let _ = &args.edges;
     match args.method {
         Method::Edges => anyhow::bail!("method `edges` is not implemented yet"),
-        Method::Patches => anyhow::bail!("method `patches` is not implemented yet"),
+        Method::Patches => {
+            use super::exit::{Exit, WithExit};
+            if args.output.exists() && !ctx.force {
+                return Err(anyhow::anyhow!(
+                    "{}: exists; use --force to overwrite",
+                    args.output.display()
+                ))
+                .exit_code(Exit::Output);
+            }
+            let mesh = wireart::mesh::load(&args.model)
+                .exit_code(Exit::Input)?
+                .mesh;
+            let bar = super::progress::Bar::new(ctx.quiet);
+            let net = super::generate_patches::generate(&mesh, &args.patches, &bar)
+                .map_err(|e| e.context(args.model.display().to_string()))?;
+            net.write(&args.output, ctx.force).exit_code(Exit::Output)?;
+            if !ctx.quiet {
+                eprintln!(
+                    "{}: {} curves, {} nodes",
+                    args.output.display(),
+                    net.curves.len(),
+                    net.nodes.len()
+                );
+            }
+            Ok(())
+        }
     }
 }

@@ -232,6 +232,9 @@ impl Image {
 
 /// Fill the outer contour of a drawing: close gaps up to `close` pixels, flood the background
 /// from the border (4-connected), keep everything not reached, erode back by `close`.
+///
+/// The erosion of the filled region is computed as the dilation of the flooded background
+/// from its boundary pixels only (same result, far fewer pixels to visit).
 pub fn fill_outer_contour(img: &Image, close: usize) -> Image {
     let closed = img.morph(close, true);
     let n = img.res;
@@ -266,11 +269,42 @@ pub fn fill_outer_contour(img: &Image, close: usize) -> Image {
             visit(p + n);
         }
     }
-    let filled = Image {
-        res: n,
-        data: outside.iter().map(|&o| !o).collect(),
-    };
-    filled.morph(close, false)
+    // Erode the filled region (= not outside) by `close`: every pixel within `close` of an
+    // outside pixel becomes outside. Only outside pixels next to a filled one can reach new
+    // pixels.
+    let r = close as i64;
+    let offsets: Vec<(i64, i64)> = (-r..=r)
+        .flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)))
+        .filter(|(dx, dy)| dx * dx + dy * dy <= r * r)
+        .collect();
+    let ni = n as i64;
+    let mut out: Vec<bool> = outside.iter().map(|&o| !o).collect();
+    if r > 0 {
+        for y in 0..ni {
+            for x in 0..ni {
+                let p = (y * ni + x) as usize;
+                if !outside[p] {
+                    continue;
+                }
+                let edge = [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|(dx, dy)| {
+                    let (qx, qy) = (x + dx, y + dy);
+                    (0..ni).contains(&qx)
+                        && (0..ni).contains(&qy)
+                        && !outside[(qy * ni + qx) as usize]
+                });
+                if !edge {
+                    continue;
+                }
+                for &(dx, dy) in &offsets {
+                    let (qx, qy) = (x + dx, y + dy);
+                    if (0..ni).contains(&qx) && (0..ni).contains(&qy) {
+                        out[(qy * ni + qx) as usize] = false;
+                    }
+                }
+            }
+        }
+    }
+    Image { res: n, data: out }
 }
 
 /// Intersection over union of two images of the same size (1 when both are empty).

@@ -89,7 +89,7 @@ pub fn weights(t: &Template, p: usize, u: f64, v: f64) -> SampleWeights {
     }
     // Minus the bilinear interpolation of the corners.
     let (p00, p10, p11, p01) = (bot[0], bot[3], top[3], top[0]);
-    add(p00, -(1.0 - u) * (1.0 - v), v - 1.0, u - 1.0);
+    add(p00, -(1.0 - u) * (1.0 - v), 1.0 - v, 1.0 - u);
     add(p10, -u * (1.0 - v), -(1.0 - v), u);
     add(p01, -(1.0 - u) * v, v, -(1.0 - u));
     add(p11, -u * v, -v, -u);

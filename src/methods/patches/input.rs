@@ -4,18 +4,12 @@
 //! Parts are the mesh's pieces connected through shared vertices ([`Topology::parts`]);
 //! parts smaller than a fraction of the largest part's area are ignored (a far-away stray
 //! triangle must not shrink the model). The kept parts' bounding box is mapped to [−1, 1]
-//! along its longest side (centred, uniform scale). Samples: triangles are chosen with
-//! probability proportional to area (binary search in the cumulative areas) and points
-//! placed uniformly in them (`√r₁` barycentric rule), seeded with ChaCha8; each sample takes
-//! its triangle's normal, flipped for closed parts whose enclosed volume is negative so that
-//! normals point outwards.
-//!
-//! (Written here while `mesh::sample` is not on main; small and private to this method.)
+//! along its longest side (centred, uniform scale). Samples: [`crate::mesh::sample`]
+//! (area-uniform, ChaCha8-seeded) on the sub-mesh of the kept parts, whose closed parts with
+//! negative enclosed volume are re-wound first so that every normal points outwards.
 
 use crate::geom::{Aabb, Point3, Vec3};
 use crate::mesh::{Mesh, Topology};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 /// One part of the model kept for fitting.
 #[derive(Debug, Clone)]
@@ -74,7 +68,10 @@ pub fn parts(mesh: &Mesh, min_fraction: f64) -> Vec<Part> {
                         .max(0)
                 })
                 .sum();
-            let volume: f64 = group.iter().map(|&c| topo.components[c].signed_volume).sum();
+            let volume: f64 = group
+                .iter()
+                .map(|&c| topo.components[c].signed_volume)
+                .sum();
             let closed = group.iter().all(|&c| topo.components[c].closed);
             Part {
                 faces,
@@ -108,36 +105,33 @@ pub fn normalisation(mesh: &Mesh, parts: &[Part]) -> Option<Normalisation> {
 }
 
 /// `n` area-uniform samples (normalised points, unit outward normals) over the kept parts.
-pub fn sample(mesh: &Mesh, parts: &[Part], norm: &Normalisation, n: usize, seed: u64) -> (Vec<Point3>, Vec<Vec3>) {
-    let faces: Vec<(usize, bool)> = parts
-        .iter()
-        .flat_map(|p| p.faces.iter().map(move |&f| (f, p.flip)))
-        .collect();
-    let mut cum = Vec::with_capacity(faces.len());
-    let mut total = 0.0;
-    for &(f, _) in &faces {
-        total += mesh.triangle_area(f);
-        cum.push(total);
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut pts = Vec::with_capacity(n);
-    let mut nrm = Vec::with_capacity(n);
-    for _ in 0..n {
-        let r: f64 = rng.random::<f64>() * total;
-        let k = cum.partition_point(|&c| c < r).min(faces.len() - 1);
-        let (f, flip) = faces[k];
-        let [a, b, c] = mesh.corners(f);
-        let (r1, r2): (f64, f64) = (rng.random(), rng.random());
-        let s = r1.sqrt();
-        let p = a.coords * (1.0 - s) + b.coords * (s * (1.0 - r2)) + c.coords * (s * r2);
-        let mut nv = mesh.face_normal_area2(f).normalize();
-        if flip {
-            nv = -nv;
-        }
-        pts.push(norm.forward(&Point3::from(p)));
-        nrm.push(nv);
-    }
-    (pts, nrm)
+pub fn sample(
+    mesh: &Mesh,
+    parts: &[Part],
+    norm: &Normalisation,
+    n: usize,
+    seed: u64,
+) -> (Vec<Point3>, Vec<Vec3>) {
+    let sub = Mesh {
+        vertices: mesh.vertices.clone(),
+        triangles: parts
+            .iter()
+            .flat_map(|p| {
+                p.faces.iter().map(move |&f| {
+                    let [a, b, c] = mesh.triangles[f];
+                    if p.flip {
+                        [a, c, b]
+                    } else {
+                        [a, b, c]
+                    }
+                })
+            })
+            .collect(),
+    };
+    crate::mesh::sample::sample_surface(&sub, n, seed)
+        .into_iter()
+        .map(|s| (norm.forward(&s.point), s.normal))
+        .unzip()
 }
 
 #[cfg(test)]
@@ -145,8 +139,13 @@ mod tests {
     use super::*;
 
     fn tetra(offset: Vec3, scale: f64) -> Mesh {
-        let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-            .map(|c| Point3::from(Vec3::new(c[0], c[1], c[2]) * scale + offset));
+        let v = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ]
+        .map(|c| Point3::from(Vec3::new(c[0], c[1], c[2]) * scale + offset));
         Mesh {
             vertices: v.to_vec(),
             triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
@@ -159,7 +158,8 @@ mod tests {
         let stray = tetra(Vec3::new(100.0, 0.0, 0.0), 0.01);
         let off = m.vertices.len();
         m.vertices.extend(stray.vertices);
-        m.triangles.extend(stray.triangles.iter().map(|t| t.map(|i| i + off)));
+        m.triangles
+            .extend(stray.triangles.iter().map(|t| t.map(|i| i + off)));
         let ps = parts(&m, 0.05);
         assert_eq!(ps.len(), 1);
         assert_eq!(ps[0].genus, 0);
@@ -171,7 +171,10 @@ mod tests {
         let c = Point3::new(-0.5, -0.5, -0.5);
         assert!(pts.iter().zip(&nrm).all(|(p, n)| (p - c).dot(n) > 0.0));
         // The slanted face has √3 times the area of each axis face: its share of samples.
-        let slanted = pts.iter().filter(|p| (p.x + p.y + p.z + 1.0).abs() < 1e-9).count();
+        let slanted = pts
+            .iter()
+            .filter(|p| (p.x + p.y + p.z + 1.0).abs() < 1e-9)
+            .count();
         let share = slanted as f64 / 2000.0;
         let expect = 3f64.sqrt() / (3.0 + 3f64.sqrt());
         assert!((share - expect).abs() < 0.04, "{share} vs {expect}");

@@ -92,10 +92,14 @@ pub enum PatchesError {
         vertex: usize,
     },
     /// All triangles have zero area, or all vertices coincide.
-    #[error("the model has no surface area (all triangles are degenerate or all vertices coincide)")]
+    #[error(
+        "the model has no surface area (all triangles are degenerate or all vertices coincide)"
+    )]
     Degenerate,
     /// The fit produced non-finite coordinates.
-    #[error("the fit diverged (non-finite control points); try fewer --iterations or another --seed")]
+    #[error(
+        "the fit diverged (non-finite control points); try fewer --iterations or another --seed"
+    )]
     Diverged,
 }
 
@@ -139,11 +143,12 @@ fn part_template(choice: &TemplateChoice, genus: i64, lo: Point3, hi: Point3) ->
             let mut t = q.clone();
             t.transform(|p| {
                 let d = p - qc;
-                center + Vec3::new(
-                    d.x / qh.x.max(1e-12) * half.x.max(0.05),
-                    d.y / qh.y.max(1e-12) * half.y.max(0.05),
-                    d.z / qh.z.max(1e-12) * half.z.max(0.05),
-                )
+                center
+                    + Vec3::new(
+                        d.x / qh.x.max(1e-12) * half.x.max(0.05),
+                        d.y / qh.y.max(1e-12) * half.y.max(0.05),
+                        d.z / qh.z.max(1e-12) * half.z.max(0.05),
+                    )
             });
             t
         }
@@ -151,7 +156,11 @@ fn part_template(choice: &TemplateChoice, genus: i64, lo: Point3, hi: Point3) ->
 }
 
 /// Generate a wire network from `mesh` by Coons-patch manifold fitting.
-pub fn generate(mesh: &Mesh, opts: &PatchesOptions, progress: &dyn Progress) -> Result<WireNetwork, PatchesError> {
+pub fn generate(
+    mesh: &Mesh,
+    opts: &PatchesOptions,
+    progress: &dyn Progress,
+) -> Result<WireNetwork, PatchesError> {
     if mesh.triangles.is_empty() {
         return Err(PatchesError::EmptyMesh);
     }
@@ -201,7 +210,14 @@ pub fn generate(mesh: &Mesh, opts: &PatchesOptions, progress: &dyn Progress) -> 
         feature.iter().map(|s| 1.0 + 2.0 * s).collect(),
     ];
     let plane = energy::symmetry::detect(&target);
-    let (x, report) = optim::fit(&template, &mut target, &stage_weights, plane, &opts.fit, progress);
+    let (x, report) = optim::fit(
+        &template,
+        &mut target,
+        &stage_weights,
+        plane,
+        &opts.fit,
+        progress,
+    );
     if !x.iter().all(is_finite) {
         return Err(PatchesError::Diverged);
     }
@@ -212,7 +228,11 @@ pub fn generate(mesh: &Mesh, opts: &PatchesOptions, progress: &dyn Progress) -> 
         t.controls.clone_from(&x);
         let n = opts.points_per_curve.max(2);
         (0..t.curves.len())
-            .map(|c| (0..n).map(|k| t.curve_point(c, k as f64 / (n - 1) as f64)).collect())
+            .map(|c| {
+                (0..n)
+                    .map(|k| t.curve_point(c, k as f64 / (n - 1) as f64))
+                    .collect()
+            })
             .collect()
     };
     let ends: Vec<(usize, usize)> = template.curves.iter().map(|c| (c[0], c[3])).collect();
@@ -232,12 +252,22 @@ pub fn generate(mesh: &Mesh, opts: &PatchesOptions, progress: &dyn Progress) -> 
         curves: opts.curves,
         ..opts.trim
     };
-    let trimmed = trim::trim(&polylines, &ends, template.n_corners, &tri_vertices, &tris, &trim_opts);
+    let trimmed = trim::trim(
+        &polylines,
+        &ends,
+        template.n_corners,
+        &tri_vertices,
+        &tris,
+        &trim_opts,
+    );
     progress.finish();
 
     // 7. The network in input coordinates.
     let mut net = WireNetwork::new();
-    net.nodes = x[..template.n_corners].iter().map(|p| norm.back(p)).collect();
+    net.nodes = x[..template.n_corners]
+        .iter()
+        .map(|p| norm.back(p))
+        .collect();
     for &c in &trimmed.kept {
         net.curves.push(Curve {
             a: ends[c].0,
@@ -245,7 +275,12 @@ pub fn generate(mesh: &Mesh, opts: &PatchesOptions, progress: &dyn Progress) -> 
             points: polylines[c].iter().map(|p| norm.back(p)).collect(),
         });
     }
-    if !net.nodes.iter().chain(net.curves.iter().flat_map(|c| c.points.iter())).all(is_finite) {
+    if !net
+        .nodes
+        .iter()
+        .chain(net.curves.iter().flat_map(|c| c.points.iter()))
+        .all(is_finite)
+    {
         return Err(PatchesError::Diverged);
     }
     net.join_degree2();
@@ -280,8 +315,13 @@ mod tests {
         let mut vertices = vec![Point3::from(c + Vec3::y() * r)];
         for j in 1..nv {
             for i in 0..nu {
-                let (th, ph) = (std::f64::consts::PI * j as f64 / nv as f64, std::f64::consts::TAU * i as f64 / nu as f64);
-                vertices.push(Point3::from(c + Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()) * r));
+                let (th, ph) = (
+                    std::f64::consts::PI * j as f64 / nv as f64,
+                    std::f64::consts::TAU * i as f64 / nu as f64,
+                );
+                vertices.push(Point3::from(
+                    c + Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()) * r,
+                ));
             }
         }
         vertices.push(Point3::from(c - Vec3::y() * r));
@@ -298,7 +338,10 @@ mod tests {
                 triangles.push([ring(j, i), ring(j + 1, i + 1), ring(j + 1, i)]);
             }
         }
-        Mesh { vertices, triangles }
+        Mesh {
+            vertices,
+            triangles,
+        }
     }
 
     fn quick() -> PatchesOptions {
@@ -328,12 +371,18 @@ mod tests {
 
     #[test]
     fn degenerate_inputs_end_cleanly() {
-        assert!(matches!(generate(&Mesh::default(), &quick(), &NoProgress), Err(PatchesError::EmptyMesh)));
+        assert!(matches!(
+            generate(&Mesh::default(), &quick(), &NoProgress),
+            Err(PatchesError::EmptyMesh)
+        ));
         let point = Mesh {
             vertices: vec![Point3::new(1.0, 1.0, 1.0); 3],
             triangles: vec![[0, 1, 2]],
         };
-        assert!(matches!(generate(&point, &quick(), &NoProgress), Err(PatchesError::Degenerate)));
+        assert!(matches!(
+            generate(&point, &quick(), &NoProgress),
+            Err(PatchesError::Degenerate)
+        ));
         // A flat square and a tiny sphere both give finite networks.
         let flat = Mesh {
             vertices: vec![
@@ -348,7 +397,11 @@ mod tests {
         for m in [flat, tiny] {
             let net = generate(&m, &quick(), &NoProgress).unwrap();
             assert!(!net.curves.is_empty());
-            assert!(net.curves.iter().flat_map(|c| c.points.iter()).all(is_finite));
+            assert!(net
+                .curves
+                .iter()
+                .flat_map(|c| c.points.iter())
+                .all(is_finite));
         }
     }
 }

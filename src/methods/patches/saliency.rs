@@ -39,7 +39,11 @@ pub fn visual(target: &Target, sil: &Silhouettes) -> Vec<f64> {
         .iter()
         .map(|img| {
             let on = |x: i64, y: i64| {
-                x >= 0 && y >= 0 && x < RES as i64 && y < RES as i64 && img[y as usize * RES + x as usize] > 0.5
+                x >= 0
+                    && y >= 0
+                    && x < RES as i64
+                    && y < RES as i64
+                    && img[y as usize * RES + x as usize] > 0.5
             };
             let mut b = vec![false; RES * RES];
             for y in 0..RES as i64 {
@@ -69,7 +73,11 @@ pub fn visual(target: &Target, sil: &Silhouettes) -> Vec<f64> {
                 let near = (-1..=1).any(|dy| {
                     (-1..=1).any(|dx| {
                         let (qx, qy) = (xi + dx, yi + dy);
-                        qx >= 0 && qy >= 0 && qx < RES as i64 && qy < RES as i64 && b[qy as usize * RES + qx as usize]
+                        qx >= 0
+                            && qy >= 0
+                            && qx < RES as i64
+                            && qy < RES as i64
+                            && b[qy as usize * RES + qx as usize]
                     })
                 });
                 if near {
@@ -142,7 +150,8 @@ pub fn descriptors(target: &Target) -> Vec<Vec<f64>> {
     (0..pts.len())
         .map(|i| {
             // Surface variation from the neighbourhood covariance.
-            let c: Vec3 = nb[i].iter().map(|&j| pts[j].coords).sum::<Vec3>() / nb[i].len().max(1) as f64;
+            let c: Vec3 =
+                nb[i].iter().map(|&j| pts[j].coords).sum::<Vec3>() / nb[i].len().max(1) as f64;
             let mut cov = nalgebra::Matrix3::<f64>::zeros();
             for &j in &nb[i] {
                 let d = pts[j].coords - c;
@@ -180,7 +189,13 @@ pub fn feature(target: &Target) -> Vec<f64> {
         .map(|i| {
             let s: f64 = nb[i]
                 .iter()
-                .map(|&j| desc[i].iter().zip(&desc[j]).map(|(a, b)| (a - b) * (a - b)).sum::<f64>())
+                .map(|&j| {
+                    desc[i]
+                        .iter()
+                        .zip(&desc[j])
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>()
+                })
                 .sum();
             (s / nb[i].len().max(1) as f64).sqrt()
         })
@@ -239,7 +254,12 @@ mod tests {
             }
         }
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        assert!(mean(&near) > 3.0 * mean(&far) + 0.1, "edges {} faces {}", mean(&near), mean(&far));
+        assert!(
+            mean(&near) > 3.0 * mean(&far) + 0.1,
+            "edges {} faces {}",
+            mean(&near),
+            mean(&far)
+        );
     }
 
     #[test]
@@ -264,7 +284,13 @@ mod tests {
                 assert_eq!(*v, 0.0, "{p}");
             }
         }
-        let equator: Vec<f64> = t.points.iter().zip(&s).filter(|(p, _)| p.z.abs() < 0.02).map(|(_, v)| *v).collect();
+        let equator: Vec<f64> = t
+            .points
+            .iter()
+            .zip(&s)
+            .filter(|(p, _)| p.z.abs() < 0.02)
+            .map(|(_, v)| *v)
+            .collect();
         assert!(equator.iter().filter(|&&v| v > 0.9).count() * 2 > equator.len());
     }
 }

@@ -168,8 +168,8 @@ impl Template {
                         let corner = |di: i32, dj: i32| {
                             let mut p = [0i32; 3];
                             p[k] = s;
-                            p[t1] = i as i32 - 1 + di;
-                            p[t2] = j as i32 - 1 + dj;
+                            p[t1] = i - 1 + di;
+                            p[t2] = j - 1 + dj;
                             p
                         };
                         let q = [

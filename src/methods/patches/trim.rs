@@ -63,7 +63,10 @@ pub fn components(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> usi
             used[b] = true;
         }
     }
-    let mut roots: Vec<usize> = (0..n_nodes).filter(|&v| used[v]).map(|v| uf.find(v)).collect();
+    let mut roots: Vec<usize> = (0..n_nodes)
+        .filter(|&v| used[v])
+        .map(|v| uf.find(v))
+        .collect();
     roots.sort_unstable();
     roots.dedup();
     roots.len()
@@ -183,7 +186,11 @@ mod tests {
     fn trims_a_sphere_to_t_curves_and_stays_connected() {
         let t = Template::sphere24();
         let polylines: Vec<Vec<Point3>> = (0..t.curves.len())
-            .map(|c| (0..=12).map(|k| t.curve_point(c, k as f64 / 12.0)).collect())
+            .map(|c| {
+                (0..=12)
+                    .map(|k| t.curve_point(c, k as f64 / 12.0))
+                    .collect()
+            })
             .collect();
         let ends: Vec<(usize, usize)> = t.curves.iter().map(|c| (c[0], c[3])).collect();
         // Target: a coarse UV sphere.
@@ -191,8 +198,15 @@ mod tests {
         let mut verts = Vec::new();
         for j in 0..=nv {
             for i in 0..nu {
-                let (th, ph) = (std::f64::consts::PI * j as f64 / nv as f64, std::f64::consts::TAU * i as f64 / nu as f64);
-                verts.push(Point3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()));
+                let (th, ph) = (
+                    std::f64::consts::PI * j as f64 / nv as f64,
+                    std::f64::consts::TAU * i as f64 / nu as f64,
+                );
+                verts.push(Point3::new(
+                    th.sin() * ph.cos(),
+                    th.cos(),
+                    th.sin() * ph.sin(),
+                ));
             }
         }
         let mut tris = Vec::new();
@@ -223,6 +237,11 @@ mod tests {
             min_score_ratio: 1.01,
             ..opts
         };
-        assert_eq!(trim(&polylines, &ends, t.n_corners, &verts, &tris, &strict).kept.len(), 48);
+        assert_eq!(
+            trim(&polylines, &ends, t.n_corners, &verts, &tris, &strict)
+                .kept
+                .len(),
+            48
+        );
     }
 }

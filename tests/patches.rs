@@ -1,0 +1,136 @@
+//! Integration tests of `wireart generate --method patches`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_wireart"))
+}
+
+fn model(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/models")
+        .join(name)
+}
+
+fn generate(model_name: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    bin()
+        .arg("-q")
+        .arg("generate")
+        .arg(model(model_name))
+        .args([
+            "--method",
+            "patches",
+            "--iterations",
+            "24",
+            "--points",
+            "1024",
+            "-o",
+        ])
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("run wireart")
+}
+
+fn read_json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn torus_picks_torus24_and_trimming_stops_at_t_connected() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("torus.json");
+    let o = generate("torus.obj", &out, &["--curves", "40"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = read_json(&out);
+    assert_eq!(v["meta"]["template"], "torus24");
+    assert_eq!(v["meta"]["template_curves"], 48);
+    assert_eq!(v["meta"]["kept_curves"], 40);
+    let net = wireart::WireNetwork::read(&out).unwrap();
+    assert_eq!(
+        net.components().len(),
+        1,
+        "trimming must keep the network connected"
+    );
+    assert!(net.curves.len() <= 40);
+    // Coordinates are the model's: the torus spans x in [-1.25, 1.25].
+    let b = net.bbox().unwrap();
+    assert!(b.max.x > 0.8 && b.max.x < 1.6 && b.min.x < -0.8, "{b:?}");
+    assert!(net
+        .curves
+        .iter()
+        .flat_map(|c| c.points.iter())
+        .all(wireart::geom::is_finite));
+}
+
+#[test]
+fn same_seed_gives_the_same_bytes_and_obj_output_works() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        dir.path().join("a.json"),
+        dir.path().join("b.json"),
+        dir.path().join("c.obj"),
+    );
+    for p in [&a, &b] {
+        let o = generate("cube.obj", p, &["--seed", "5", "--curves", "44"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let v = read_json(&a);
+    assert_eq!(v["meta"]["template"], "sphere24");
+    assert_eq!(v["meta"]["seed"], 5);
+    let o = generate(
+        "cube.obj",
+        &c,
+        &["--template", "sphere24", "--curves", "44"],
+    );
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(&c).unwrap();
+    assert!(text.lines().any(|l| l.starts_with("l ")) && text.lines().any(|l| l.starts_with("v ")));
+    // No overwrite without --force.
+    let o = generate("cube.obj", &c, &["--curves", "44"]);
+    assert_eq!(o.status.code(), Some(4));
+}
+
+#[test]
+fn bad_template_and_missing_model_fail_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let tpl = dir.path().join("tri.obj");
+    std::fs::write(&tpl, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let out = dir.path().join("n.json");
+    let o = generate("cube.obj", &out, &["--template", tpl.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("tri.obj") && err.contains("quads"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1);
+    let o = bin()
+        .args(["generate", "missing.obj", "--method", "patches", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(!out.exists());
+}
+
+#[test]
+fn quad_obj_template_is_used() {
+    let dir = tempfile::tempdir().unwrap();
+    let tpl = dir.path().join("box.obj");
+    std::fs::write(
+        &tpl,
+        "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n\
+         f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n",
+    )
+    .unwrap();
+    let out = dir.path().join("n.json");
+    let o = generate(
+        "cube.obj",
+        &out,
+        &["--template", tpl.to_str().unwrap(), "--curves", "12"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = read_json(&out);
+    assert_eq!(v["meta"]["template_curves"], 12);
+    assert_eq!(v["meta"]["kept_curves"], 12);
+}
