@@ -196,6 +196,16 @@ fn example_models_topology() {
         assert_eq!(c.genus, Some(genus), "{name} genus");
         assert!(c.closed && c.consistent() && c.orientable, "{name}");
         assert!(c.signed_volume > 0.0, "{name} normals point outward");
+        // Every vertex of a closed manifold has a closed ring as long as its valence.
+        for v in 0..l.mesh.vertices.len() {
+            let r = t.ordered_ring(v).unwrap();
+            assert!(r.closed, "{name} vertex {v}");
+            assert_eq!(
+                r.vertices.len(),
+                t.vertex_neighbors(v).len(),
+                "{name} vertex {v}"
+            );
+        }
         // Every edge of a closed mesh has exactly two faces; E = 3F/2.
         assert_eq!(2 * t.edges.len(), 3 * l.mesh.triangles.len(), "{name}");
     }
@@ -238,4 +248,31 @@ fn cube_samples_cover_each_side_equally() {
         assert!((c as i64 - 2000).abs() < 200, "{per_side:?}");
     }
     assert_eq!(s, wireart::mesh::sample_surface(&l.mesh, 12_000, 42));
+}
+
+#[test]
+fn obj_vertices_keep_file_order() {
+    let path = model("spot.obj");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file: Vec<[f64; 3]> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let n: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            [n[0], n[1], n[2]]
+        })
+        .collect();
+    let first_face: Vec<usize> = text
+        .lines()
+        .find_map(|l| l.strip_prefix("f "))
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse::<usize>().unwrap() - 1)
+        .collect();
+    let l = load(&path).unwrap();
+    assert_eq!(l.mesh.vertices.len(), file.len());
+    for (v, p) in l.mesh.vertices.iter().zip(&file) {
+        assert_eq!([v.x, v.y, v.z], *p);
+    }
+    assert_eq!(l.mesh.triangles[0].to_vec(), first_face);
 }

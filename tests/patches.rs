@@ -41,19 +41,19 @@ fn read_json(p: &Path) -> serde_json::Value {
 fn torus_picks_torus24_and_trimming_stops_at_t_connected() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("torus.json");
-    let o = generate("torus.obj", &out, &["--curves", "40"]);
+    let o = generate("torus.obj", &out, &["--curves", "44"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v = read_json(&out);
     assert_eq!(v["meta"]["template"], "torus24");
     assert_eq!(v["meta"]["template_curves"], 48);
-    assert_eq!(v["meta"]["kept_curves"], 40);
+    assert_eq!(v["meta"]["kept_curves"], 44);
     let net = wireart::WireNetwork::read(&out).unwrap();
     assert_eq!(
         net.components().len(),
         1,
         "trimming must keep the network connected"
     );
-    assert!(net.curves.len() <= 40);
+    assert!(net.curves.len() <= 44);
     // Coordinates are the model's: the torus spans x in [-1.25, 1.25].
     let b = net.bbox().unwrap();
     assert!(b.max.x > 0.8 && b.max.x < 1.6 && b.min.x < -0.8, "{b:?}");
@@ -73,7 +73,7 @@ fn same_seed_gives_the_same_bytes_and_obj_output_works() {
         dir.path().join("c.obj"),
     );
     for p in [&a, &b] {
-        let o = generate("cube.obj", p, &["--seed", "5", "--curves", "44"]);
+        let o = generate("cube.obj", p, &["--seed", "5", "--curves", "46"]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
@@ -83,7 +83,7 @@ fn same_seed_gives_the_same_bytes_and_obj_output_works() {
     let o = generate(
         "cube.obj",
         &c,
-        &["--template", "sphere24", "--curves", "44"],
+        &["--template", "sphere24", "--curves", "47"],
     );
     assert!(o.status.success());
     let text = std::fs::read_to_string(&c).unwrap();

@@ -1,5 +1,6 @@
 //! `wireart generate MODEL --method edges|patches -o network.json|network.obj`.
 
+use super::exit::{Exit, WithExit};
 use super::Ctx;
 use std::path::PathBuf;
 
@@ -29,36 +30,44 @@ pub struct Args {
     pub patches: super::generate_patches::PatchesArgs,
 }
 
-/// Run `wireart generate`.
+/// Run `wireart generate`: load the mesh, dispatch by method, write the network.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
-    let _ = &args.edges;
-    match args.method {
-        Method::Edges => anyhow::bail!("method `edges` is not implemented yet"),
-        Method::Patches => {
-            use super::exit::{Exit, WithExit};
-            if args.output.exists() && !ctx.force {
-                return Err(anyhow::anyhow!(
-                    "{}: exists; use --force to overwrite",
-                    args.output.display()
-                ))
-                .exit_code(Exit::Output);
-            }
-            let mesh = wireart::mesh::load(&args.model)
-                .exit_code(Exit::Input)?
-                .mesh;
-            let bar = super::progress::Bar::new(ctx.quiet);
-            let net = super::generate_patches::generate(&mesh, &args.patches, &bar)
-                .map_err(|e| e.context(args.model.display().to_string()))?;
-            net.write(&args.output, ctx.force).exit_code(Exit::Output)?;
-            if !ctx.quiet {
-                eprintln!(
-                    "{}: {} curves, {} nodes",
-                    args.output.display(),
-                    net.curves.len(),
-                    net.nodes.len()
-                );
-            }
-            Ok(())
+    // Refuse an unknown output format before doing any work.
+    match wireart::network::extension(&args.output).as_deref() {
+        Some("json") | Some("obj") => {}
+        _ => {
+            return Err(anyhow::anyhow!(
+                "{}: unknown network format; use a .json or .obj file name",
+                args.output.display()
+            ))
+            .exit_code(Exit::Input)
         }
     }
+    let loaded = wireart::mesh::load(&args.model).exit_code(Exit::Input)?;
+    let mesh = loaded.mesh;
+    let bar = super::progress::Bar::new(ctx.quiet);
+    let name = args.model.display().to_string();
+    let (network, summary) = match args.method {
+        Method::Edges => super::generate_edges::generate(&mesh, &args.edges, &name, &bar)?,
+        Method::Patches => (
+            super::generate_patches::generate(&mesh, &args.patches, &bar)
+                .map_err(|e| e.context(name.clone()))?,
+            Vec::new(),
+        ),
+    };
+    network
+        .write(&args.output, ctx.force)
+        .exit_code(Exit::Output)?;
+    if !ctx.quiet {
+        for line in summary {
+            println!("{line}");
+        }
+        println!(
+            "wrote {} ({} curves, {} nodes)",
+            args.output.display(),
+            network.curves.len(),
+            network.nodes.len()
+        );
+    }
+    Ok(())
 }
