@@ -48,7 +48,7 @@ fn cube_edges_score_high_in_text_and_json() {
     let o = run(false);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
-        text.contains("IoU") && text.contains("Hu distance") && text.contains("wires         4"),
+        text.contains("IoU") && text.contains("Hu distance") && text.contains("wires         4 "),
         "{text}"
     );
     // A missing network is bad input.

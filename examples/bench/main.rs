@@ -3,8 +3,10 @@
 //! Times every stage and prints one table per section; writes all rows as JSON to
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
+mod edges;
 mod mesh;
 mod patches;
+mod paths;
 mod sheet;
 mod table;
 
@@ -31,6 +33,12 @@ fn main() {
     // Sections are added here as stages land; each pushes rows through `bench.run`.
     if bench.wants("mesh") {
         mesh::run(&mut bench);
+    }
+    if bench.wants("edges") {
+        edges::run(&mut bench);
+    }
+    if bench.wants("paths") {
+        paths::run(&mut bench);
     }
     if bench.wants("patches") {
         patches::run(&mut bench);

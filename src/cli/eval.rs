@@ -1,6 +1,6 @@
 //! `wireart eval MODEL NETWORK [--json]`: multi-view silhouette IoU (6 views at 15°
 //! elevation, mean and standard deviation), Hu-moment distance (Yeh et al. Eq. 13), wire
-//! count (Euler bound) and total length. Wires are drawn with a radius of 0.5 % of the image
+//! count (`paths` decomposition, and the Euler bound) and total length. Wires are drawn with a radius of 0.5 % of the image
 //! side, i.e. proportional to the view size (see `wireart::eval`).
 
 use super::exit::{Exit, WithExit};
@@ -47,7 +47,10 @@ pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
             views.join(" ")
         );
         println!("Hu distance   {:.4}", r.hu_distance);
-        println!("wires         {} (Euler bound)", r.wires);
+        println!(
+            "wires         {} (Euler bound {})",
+            r.wires, r.wires_euler_bound
+        );
         println!("curves        {}", r.curves);
         println!("nodes         {}", r.nodes);
         println!("total length  {:.4}", r.total_length);

@@ -9,9 +9,10 @@
 //! ([`raster::fill_outer_contour`], closing gaps up to [`EvalOptions::close`] × the side).
 //! Per view: IoU with the model's silhouette and the Hu-moment distance of Yeh et al. Eq. 13
 //! ([`hu::hu_distance`]); reported as mean and (population) standard deviation, and the Hu
-//! distance as a mean. The wire count is the Euler bound of the network: per connected
-//! component, half its odd-degree nodes, at least 1 (the fewest continuous wires that can
-//! cover it when wires may not overlap).
+//! distance as a mean. The wire count is the number of continuous wires found by
+//! [`crate::paths::decompose`] (default Euler composer); the Euler bound (per connected
+//! component, half its odd-degree nodes, at least 1: the fewest wires that can cover it
+//! without overlap) is reported too.
 
 pub mod hu;
 pub mod raster;
@@ -68,8 +69,10 @@ pub struct EvalReport {
     pub curves: usize,
     /// Number of nodes in the network.
     pub nodes: usize,
-    /// Fewest continuous wires (Euler bound).
+    /// Continuous wires found by `paths::decompose` (the Euler bound if it fails).
     pub wires: usize,
+    /// The Euler bound on the number of wires.
+    pub wires_euler_bound: usize,
     /// Total wire length in model units.
     pub total_length: f64,
 }
@@ -126,7 +129,10 @@ pub fn evaluate(
         iou_views: ious,
         curves: net.curves.len(),
         nodes: net.nodes.len(),
-        wires: euler_wire_count(net),
+        wires: crate::paths::decompose(net, &crate::paths::PathOptions::default())
+            .map(|p| p.paths.len())
+            .unwrap_or_else(|_| euler_wire_count(net)),
+        wires_euler_bound: euler_wire_count(net),
         total_length: net.total_length(),
     })
 }
