@@ -561,4 +561,27 @@ fn write_plans_for_inspection() {
         )
         .unwrap();
     }
+    // Optionally a plan from real paths (100 mm per model unit, corners as bends).
+    if let Ok(paths) = std::env::var("WIREART_PATHS_IN") {
+        let text = std::fs::read_to_string(&paths).unwrap();
+        let ps = wireart::paths::PathSet::from_json_str(&text, &paths).unwrap();
+        let wires = ps
+            .paths
+            .iter()
+            .map(|p| {
+                let pts: Vec<[f64; 3]> = p
+                    .points
+                    .iter()
+                    .map(|q| [q.x * 100.0, q.y * 100.0, q.z * 100.0])
+                    .collect();
+                plans::wire(&pts, 1.0)
+            })
+            .collect();
+        let plan = plans::plan(wires);
+        std::fs::write(
+            dir.join("paths-plan.json"),
+            serde_json::to_string_pretty(&plan).unwrap(),
+        )
+        .unwrap();
+    }
 }

@@ -213,6 +213,40 @@ fn preview_svg_and_png_of_a_network_with_silhouette() {
 }
 
 #[test]
+fn preview_and_tubes_read_paths_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 1\nl 1 2 3\nl 3 4\n";
+    let ps = wireart::paths::PathSet::from_obj_str(obj, "p.obj").unwrap();
+    let pj = dir.path().join("paths.json");
+    std::fs::write(&pj, ps.to_json_string()).unwrap();
+    let svg = dir.path().join("p.svg");
+    run(&[
+        "preview".as_ref(),
+        pj.as_os_str(),
+        "-o".as_ref(),
+        svg.as_os_str(),
+    ]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains(&format!("— {} wires", ps.paths.len())));
+    let t = dir.path().join("t.obj");
+    run(&[
+        "tubes".as_ref(),
+        pj.as_os_str(),
+        "-o".as_ref(),
+        t.as_os_str(),
+        "--radius".as_ref(),
+        "0.05".as_ref(),
+    ]);
+    let (_, groups) = read_obj(&std::fs::read_to_string(&t).unwrap());
+    assert_eq!(groups.len(), ps.paths.len());
+    for (_, faces) in &groups {
+        for c in components(faces) {
+            assert!(watertight(&c));
+        }
+    }
+}
+
+#[test]
 fn preview_rejects_bad_inputs_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models/cube.obj");

@@ -13,7 +13,7 @@ use wireart::sheet::tubes::{tube_mesh, TubeOptions};
 /// Arguments of `wireart preview`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A wire network (.json or .obj), paths (.obj, or .json with `paths`) or a plan (.json).
+    /// A wire network (.json or .obj), paths (.json or .obj) or a plan (.json).
     pub input: PathBuf,
     /// Output image: .svg or .png.
     #[arg(short, long)]
@@ -43,7 +43,8 @@ pub struct Wires {
     pub is_plan: bool,
 }
 
-/// Read a network (.json/.obj), paths (.obj or .json with `paths[].points`) or a plan (.json).
+/// Read a network (.json/.obj), paths (.obj, or .json through `PathSet::from_json_str`) or a
+/// plan (.json): JSON is told apart by its `wires` (plan), `paths` or `curves` (network) key.
 pub fn load_wires(path: &Path) -> anyhow::Result<Wires> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path)
@@ -75,21 +76,15 @@ pub fn load_wires(path: &Path) -> anyhow::Result<Wires> {
                     is_plan: true,
                 });
             }
-            if let Some(paths) = v.get("paths").and_then(|p| p.as_array()) {
-                let mut pls = Vec::new();
-                for (i, p) in paths.iter().enumerate() {
-                    let pts: Vec<[f64; 3]> = p
-                        .get("points")
-                        .cloned()
-                        .and_then(|q| serde_json::from_value(q).ok())
-                        .ok_or_else(|| {
-                            anyhow::anyhow!("{name}: path {i} has no `points` list of [x, y, z]")
-                        })
-                        .exit_code(Exit::Input)?;
-                    pls.push(pts);
-                }
+            if v.get("paths").is_some() {
+                let ps =
+                    wireart::paths::PathSet::from_json_str(&text, &name).exit_code(Exit::Input)?;
                 return Ok(Wires {
-                    polylines: pls,
+                    polylines: ps
+                        .paths
+                        .iter()
+                        .map(|p| p.points.iter().map(to_arr).collect())
+                        .collect(),
                     scale: 1.0,
                     is_plan: false,
                 });

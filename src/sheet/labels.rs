@@ -152,7 +152,9 @@ impl Placer {
             ];
             for c in cands {
                 let b = text_box(c[0], c[1], size, Anchor::Start, text);
-                if self.bounds.contains(&b) && !self.taken.iter().any(|t| t.intersects(&b)) {
+                // Keep a small gap to other labels so that neighbours do not read as one word.
+                let g = b.grow(size * 0.2);
+                if self.bounds.contains(&b) && !self.taken.iter().any(|t| t.intersects(&g)) {
                     self.taken.push(b);
                     return Some((c, b));
                 }

@@ -85,6 +85,20 @@ impl Default for SheetOptions {
     }
 }
 
+impl SheetOptions {
+    /// "wire Ø 1.6 mm · spring steel", leaving out what is not known.
+    pub fn wire_spec(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        if let Some(d) = self.wire_diameter_mm {
+            v.push(format!("wire Ø {} mm", page::num(d)));
+        }
+        if let Some(m) = &self.material {
+            v.push(m.clone());
+        }
+        v
+    }
+}
+
 /// One finished page.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SheetPage {

@@ -97,16 +97,13 @@ pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> V
         );
         let mut top = MARGIN + 10.0;
         if pg == 1 {
-            let dia = opts.wire_diameter_mm.map_or("wire Ø —".to_string(), |d| {
-                format!("wire Ø {} mm", super::page::num(d))
-            });
-            let mat = opts.material.clone().unwrap_or_else(|| "material —".into());
-            let l2 = format!(
-                "{} wires · total cut length {} mm · profile {} · {dia} · {mat}",
-                plan.wires.len(),
-                table::fixed(total_cut, 1),
-                plan.profile,
-            );
+            let mut parts = vec![
+                format!("{} wires", plan.wires.len()),
+                format!("total cut length {} mm", table::fixed(total_cut, 1)),
+                format!("profile {}", plan.profile),
+            ];
+            parts.extend(opts.wire_spec());
+            let l2 = parts.join(" · ");
             page.text(
                 MARGIN,
                 y1 + 6.0,

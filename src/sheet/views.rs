@@ -261,7 +261,7 @@ pub fn draw_view(
                 .set("d", d)
                 .set("fill", "#d9d9d9")
                 .set("stroke", "#d9d9d9")
-                .set("stroke-width", num(0.1))
+                .set("stroke-width", num(title * 0.04))
                 .set("stroke-linejoin", "round"),
         );
     }

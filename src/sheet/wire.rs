@@ -50,15 +50,10 @@ fn header(
         page.text(x, y1 + 6.0, TEXT, Anchor::Start, "Bend table (continued)");
         return y1 + 10.0;
     }
-    let dia = opts.wire_diameter_mm.map_or("wire Ø —".to_string(), |d| {
-        format!("wire Ø {} mm", num(d))
-    });
-    let mat = opts.material.clone().unwrap_or_else(|| "material —".into());
-    let l2 = format!(
-        "profile {} · {dia} · {mat} · die radius {} mm",
-        plan.profile,
-        num(w.bend_radius_mm)
-    );
+    let mut parts = vec![format!("profile {}", plan.profile)];
+    parts.extend(opts.wire_spec());
+    parts.push(format!("die radius {} mm", num(w.bend_radius_mm)));
+    let l2 = parts.join(" · ");
     page.text(
         x,
         y1 + 6.0,
