@@ -4,6 +4,7 @@
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
 mod mesh;
+mod stream;
 mod table;
 
 use std::path::PathBuf;
@@ -29,6 +30,9 @@ fn main() {
     // Sections are added here as stages land; each pushes rows through `bench.run`.
     if bench.wants("mesh") {
         mesh::run(&mut bench);
+    }
+    if bench.wants("stream") {
+        stream::run(&mut bench);
     }
     let _ = &mut bench;
     bench.print();

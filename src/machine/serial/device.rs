@@ -133,7 +133,8 @@ pub struct DeviceStats {
     pub program_ends: usize,
     /// Pauses (`M0`/`M1`) executed.
     pub pauses: usize,
-    /// Time the device spent processing commands.
+    /// Time the firmware had work: a command in process or a whole line waiting in its buffer
+    /// (the rest of the time it was starved by the host).
     pub busy: Duration,
     /// Every line received and sent, prefixed `> ` (from host) and `< ` (to host).
     pub log: Vec<String>,
@@ -163,8 +164,6 @@ fn marlin_internal(cmd: &str) -> Option<&'static str> {
 struct Job {
     done_at: Instant,
     cmd: String,
-    /// Marlin: pause waiting for `M108`.
-    started: Instant,
     next_keepalive: Instant,
     /// Marlin: an `M0` that ran and now waits for `M108`.
     paused: bool,
@@ -255,13 +254,20 @@ impl<E: LineExecutor> Device<E> {
         };
         self.boot(&mut s, now);
         let mut buf = [0u8; 512];
+        let mut last_tick = Instant::now();
+        let mut had_work = false;
         loop {
             if stop.load(Ordering::Relaxed) {
                 return Ok(SessionEnd::Stopped);
             }
             let now = Instant::now();
+            if had_work {
+                self.stats.busy += now - last_tick;
+            }
+            last_tick = now;
             self.deliver(&mut s, now);
             self.process(&mut s, now);
+            had_work = !s.hold && (s.job.is_some() || s.rx.contains(&b'\n'));
             // Write what is due.
             while let Some((due, _, _)) = s.out.front() {
                 if *due > now {
@@ -468,7 +474,6 @@ impl<E: LineExecutor> Device<E> {
                 now + self.opts.process
             },
             cmd,
-            started: now,
             next_keepalive: now + self.opts.keepalive,
             paused: false,
         });
@@ -519,7 +524,6 @@ impl<E: LineExecutor> Device<E> {
                 return;
             }
             let job = s.job.take().expect("job");
-            self.stats.busy += now - job.started;
             match self.execute(&job.cmd) {
                 Ok(()) => {
                     self.ack(s, now);
@@ -646,7 +650,6 @@ impl<E: LineExecutor> Device<E> {
                 // through the emergency parser).
                 self.say(s, now, reply);
             } else {
-                self.stats.busy += now - job.started;
                 match self.execute(&job.cmd) {
                     Ok(()) if is_pause(&job.cmd) => {
                         // M0/M1: wait for the user; the ok follows the release.

@@ -29,6 +29,16 @@ impl Pty {
             source: e.into(),
         })?;
         let path = PathBuf::from(slave.name().unwrap_or_default());
+        // `pair()` opens both ends without close-on-exec; a child process (a host started by the
+        // device's process) would keep them open and the hang-up of a closed link would never be
+        // seen. Duplicates made with F_DUPFD_CLOEXEC replace them.
+        let cloexec = |p: &TTYPort| {
+            p.try_clone_native().map_err(|e| SerialError::Open {
+                port: "/dev/ptmx".into(),
+                source: e.into(),
+            })
+        };
+        let (master, slave) = (cloexec(&master)?, cloexec(&slave)?);
         Ok(Pty {
             master,
             slave: Some(slave),
