@@ -7,6 +7,7 @@ mod edges;
 mod mesh;
 mod paths;
 mod sheet;
+mod stream;
 mod table;
 
 use std::path::PathBuf;
@@ -41,6 +42,9 @@ fn main() {
     }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
+    }
+    if bench.wants("stream") {
+        stream::run(&mut bench);
     }
     let _ = &mut bench;
     bench.print();
