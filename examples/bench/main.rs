@@ -8,6 +8,7 @@ mod mesh;
 mod patches;
 mod paths;
 mod sheet;
+mod stream;
 mod table;
 
 use std::path::PathBuf;
@@ -45,6 +46,9 @@ fn main() {
     }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
+    }
+    if bench.wants("stream") {
+        stream::run(&mut bench);
     }
     let _ = &mut bench;
     bench.print();
