@@ -5,8 +5,10 @@
 
 mod edges;
 mod mesh;
+mod patches;
 mod paths;
 mod sheet;
+mod stream;
 mod table;
 
 use std::path::PathBuf;
@@ -39,8 +41,14 @@ fn main() {
     if bench.wants("paths") {
         paths::run(&mut bench);
     }
+    if bench.wants("patches") {
+        patches::run(&mut bench);
+    }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
+    }
+    if bench.wants("stream") {
+        stream::run(&mut bench);
     }
     let _ = &mut bench;
     bench.print();
