@@ -149,20 +149,15 @@ struct Region {
     alive: bool,
 }
 
-#[derive(PartialEq, Eq)]
+#[derive(PartialEq)]
 struct Cand {
-    /// Eq. (1) cost rounded to 1e-12 (costs are of order 1), so that pairs of equal cost up to
-    /// rounding noise — coplanar pairs — tie.
-    cost: i64,
-    /// Triangles of the merged region: among equal costs the smaller merge goes first, so
-    /// flat areas grow as many small regions rather than one blob (whose long border would be
-    /// re-evaluated at every step).
-    size: u32,
+    cost: f64,
     a: u32,
     b: u32,
     va: u32,
     vb: u32,
 }
+impl Eq for Cand {}
 impl PartialOrd for Cand {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
         Some(self.cmp(o))
@@ -170,14 +165,12 @@ impl PartialOrd for Cand {
 }
 impl Ord for Cand {
     fn cmp(&self, o: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: reverse so the cheapest pair (then smallest, then lowest
-        // ids) pops first.
-        (o.cost, o.size, o.a, o.b).cmp(&(self.cost, self.size, self.a, self.b))
+        // BinaryHeap is a max-heap: reverse so the cheapest pair (then lowest ids) pops first.
+        o.cost
+            .total_cmp(&self.cost)
+            .then(o.a.cmp(&self.a))
+            .then(o.b.cmp(&self.b))
     }
-}
-
-fn quantize(cost: f64) -> i64 {
-    (cost * 1e12).round() as i64
 }
 
 /// Why a pair may not merge.
@@ -494,8 +487,7 @@ pub fn merge_regions(
         for b in nbrs {
             match st.eval(a, b) {
                 Ok((cost, _)) => heap.push(Cand {
-                    cost: quantize(cost),
-                    size: 2,
+                    cost,
                     a,
                     b,
                     va: 0,
@@ -530,9 +522,7 @@ pub fn merge_regions(
             let (a, b) = (x.min(y), x.max(y));
             match st.eval(a, b) {
                 Ok((cost, _)) => heap.push(Cand {
-                    cost: quantize(cost),
-                    size: (st.regions[a as usize].tris.len() + st.regions[b as usize].tris.len())
-                        as u32,
+                    cost,
                     a,
                     b,
                     va: st.regions[a as usize].version,
