@@ -3,10 +3,10 @@
 use super::table::{Bench, Row};
 use serde_json::{json, Map};
 use std::time::Instant;
-use wireart::mesh::{load, Topology};
+use wireart::mesh::{load, sample_surface, Topology};
 
-/// Time `mesh::load` and `Topology::new` on every .obj/.stl in `bench.model_dir`
-/// (best of 3 runs each).
+/// Time `mesh::load`, `Topology::new` and `sample_surface` (100,000 points) on every
+/// .obj/.stl in `bench.model_dir` (best of 5 runs each).
 pub fn run(bench: &mut Bench) {
     let mut files: Vec<_> = match std::fs::read_dir(&bench.model_dir) {
         Ok(d) => d
@@ -27,8 +27,9 @@ pub fn run(bench: &mut Bench) {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let mut load_ms = f64::INFINITY;
         let mut topo_ms = f64::INFINITY;
+        let mut sample_ms = f64::INFINITY;
         let mut result = None;
-        for _ in 0..3 {
+        for _ in 0..5 {
             let t = Instant::now();
             let loaded = match load(&path) {
                 Ok(l) => l,
@@ -41,6 +42,10 @@ pub fn run(bench: &mut Bench) {
             let t = Instant::now();
             let topo = Topology::new(&loaded.mesh);
             topo_ms = topo_ms.min(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            let samples = sample_surface(&loaded.mesh, 100_000, 1);
+            sample_ms = sample_ms.min(t.elapsed().as_secs_f64() * 1e3);
+            assert_eq!(samples.len(), 100_000);
             result = Some((loaded, topo));
         }
         let Some((loaded, topo)) = result else {
@@ -68,6 +73,12 @@ pub fn run(bench: &mut Bench) {
             section: "mesh".into(),
             case: format!("topology {name}"),
             ms: topo_ms,
+            extra: Map::new(),
+        });
+        bench.push(Row {
+            section: "mesh".into(),
+            case: format!("sample 100k {name}"),
+            ms: sample_ms,
             extra: Map::new(),
         });
     }
