@@ -171,7 +171,9 @@ impl MeshFormat {
 /// A loaded and cleaned mesh, with counts of what cleaning removed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loaded {
-    /// The cleaned mesh: no degenerate or repeated triangles, every vertex used.
+    /// The cleaned mesh: no degenerate or repeated triangles, every vertex used. Vertices keep
+    /// the file's order (OBJ: `v` lines; STL: first appearance) with unused ones left out, so
+    /// for a clean OBJ vertex `i` is the file's vertex `i + 1`.
     pub mesh: Mesh,
     /// The file's format.
     pub format: MeshFormat,
