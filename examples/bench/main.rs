@@ -6,8 +6,10 @@
 mod bend;
 mod edges;
 mod mesh;
+mod patches;
 mod paths;
 mod sheet;
+mod stream;
 mod table;
 
 use std::path::PathBuf;
@@ -43,8 +45,14 @@ fn main() {
     if bench.wants("paths") {
         paths::run(&mut bench);
     }
+    if bench.wants("patches") {
+        patches::run(&mut bench);
+    }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
+    }
+    if bench.wants("stream") {
+        stream::run(&mut bench);
     }
     let _ = &mut bench;
     bench.print();
