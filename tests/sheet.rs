@@ -38,6 +38,10 @@ fn run_sheet(plan: &BendPlan, extra: &[&str]) -> (tempfile::TempDir, PathBuf) {
 fn pages(dir: &Path) -> Vec<(String, String)> {
     let mut v: Vec<(String, String)> = std::fs::read_dir(dir)
         .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| e.file_name().to_string_lossy().ends_with(".svg"))
+        })
         .map(|e| {
             let e = e.unwrap();
             (
@@ -583,5 +587,84 @@ fn write_plans_for_inspection() {
             serde_json::to_string_pretty(&plan).unwrap(),
         )
         .unwrap();
+    }
+}
+
+/// The example cube through `generate` and `paths`, then a plan of its paths (100 mm per unit,
+/// corners as bends, built by the test helper until `wireart plan` lands): every page renders
+/// to a non-blank PNG, texts do not overlap, and every junction is lettered on both wires.
+#[test]
+fn example_cube_sheets_render_and_label_junctions() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models/cube.obj");
+    let net = dir.path().join("net.json");
+    let paths = dir.path().join("paths.json");
+    let o = bin()
+        .args(["-q", "generate"])
+        .arg(&model)
+        .arg("-o")
+        .arg(&net)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = bin()
+        .args(["-q", "paths"])
+        .arg(&net)
+        .arg("-o")
+        .arg(&paths)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&paths).unwrap();
+    let ps = wireart::paths::PathSet::from_json_str(&text, "paths.json").unwrap();
+    let wires = ps
+        .paths
+        .iter()
+        .map(|p| {
+            let pts: Vec<[f64; 3]> = p
+                .points
+                .iter()
+                .map(|q| [q.x * 100.0, q.y * 100.0, q.z * 100.0])
+                .collect();
+            plans::wire(&pts, 1.0)
+        })
+        .collect();
+    let plan = plans::plan(wires);
+    assert!(plan.wires.len() >= 2);
+    let (_d, out) = run_sheet(&plan, &["--png"]);
+    let jn = wireart::sheet::labels::junctions(&plan);
+    assert!(!jn.letters.is_empty());
+    let all = pages(&out);
+    for (name, svg) in all.iter().filter(|(n, _)| n.ends_with(".svg")) {
+        let png = out.join(name.replace(".svg", ".png"));
+        let bytes = std::fs::read(&png).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{name}");
+        let img = wireart::sheet::png::render(svg, 400).unwrap();
+        assert!(img.dark_pixels(100) > 500, "{name} is blank");
+        let b = text_boxes(svg);
+        for (i, (a, ta)) in b.iter().enumerate() {
+            for (c, tc) in &b[i + 1..] {
+                let overlap = a[0] < c[2] - 1e-6
+                    && c[0] < a[2] - 1e-6
+                    && a[1] < c[3] - 1e-6
+                    && c[1] < a[3] - 1e-6;
+                assert!(!overlap, "{name}: '{ta}' overlaps '{tc}'");
+            }
+        }
+    }
+    for (w, marks) in jn.per_wire.iter().enumerate() {
+        let svg = std::fs::read_to_string(out.join(format!("wire-{:02}-1.svg", w + 1))).unwrap();
+        // Every text split into words: the letters drawn in the views and those listed.
+        let words: std::collections::BTreeSet<String> = texts(&svg)
+            .into_iter()
+            .flat_map(|t| {
+                t.4.split(|c: char| !c.is_ascii_alphanumeric())
+                    .map(str::to_string)
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        for m in marks {
+            assert!(words.contains(&m.label), "wire {} lacks {}", w + 1, m.label);
+        }
     }
 }

@@ -322,6 +322,8 @@ struct Label {
     text: String,
     size: f64,
     colour: &'static str,
+    /// The marked point, when the label sits away from it and needs a leader line.
+    leader: Option<[f64; 2]>,
 }
 
 const HEADER_H: f64 = 20.0;
@@ -566,6 +568,12 @@ pub fn flat_pages(fw: &FlatWire, info: &FlatInfo, paper: Paper, fit: bool) -> Ve
                 let a = [l.anchor[0] + dx, l.anchor[1] + dy];
                 let b = text_box(a[0], a[1], l.size, Anchor::Start, &l.text);
                 if area.contains(&b) {
+                    if let Some(q) = l.leader {
+                        let q = [q[0] + dx, q[1] + dy];
+                        // From the mark to the nearest point of the label's box.
+                        let e = [q[0].clamp(b.x, b.right()), q[1].clamp(b.y, b.bottom())];
+                        page.line(q, e, 0.15, l.colour);
+                    }
                     page.text_styled(a[0], a[1], l.size, Anchor::Start, &l.text, "bold", l.colour);
                 }
             }
@@ -651,6 +659,7 @@ fn place_labels(fw: &FlatWire, info: &FlatInfo, m: Map, bounds: Rect) -> Vec<Lab
                 text: j.label.clone(),
                 size: 3.5,
                 colour: "#2ca02c",
+                leader: None,
             });
         }
     }
@@ -661,6 +670,7 @@ fn place_labels(fw: &FlatWire, info: &FlatInfo, m: Map, bounds: Rect) -> Vec<Lab
             text: "START".into(),
             size,
             colour: "#1f77b4",
+            leader: None,
         });
     }
     let e0 = m.p(*fw.corners.last().expect("end"));
@@ -670,6 +680,7 @@ fn place_labels(fw: &FlatWire, info: &FlatInfo, m: Map, bounds: Rect) -> Vec<Lab
             text: "END".into(),
             size,
             colour: "#1f77b4",
+            leader: None,
         });
     }
     for b in &fw.bends {
@@ -682,6 +693,16 @@ fn place_labels(fw: &FlatWire, info: &FlatInfo, m: Map, bounds: Rect) -> Vec<Lab
                 text: t,
                 size,
                 colour: "#d62728",
+                leader: None,
+            });
+        } else if let Some((a, _)) = placer.place(p, &t, size, 1.0, &[4.0, 6.0, 9.0, 13.0]) {
+            // Crowded: farther out, with a leader line to the bend.
+            out.push(Label {
+                anchor: a,
+                text: t,
+                size,
+                colour: "#d62728",
+                leader: Some(m.p(b.mid)),
             });
         }
     }

@@ -49,7 +49,8 @@ pub fn wire(pts: &[P], r: f64) -> WirePlan {
     let mut prev: Option<P> = None;
     for k in 0..n {
         let len = norm(sub(pts[k + 1], pts[k]));
-        let feed = len - setback(k) - if k + 1 < n { setback(k + 1) } else { 0.0 };
+        // Clamped at 0 where corners crowd (a real planner merges them).
+        let feed = (len - setback(k) - if k + 1 < n { setback(k + 1) } else { 0.0 }).max(0.0);
         let (bend, rot) = if k + 1 < n {
             let b = theta[k + 1];
             let rot = match (prev, normal[k + 1]) {
