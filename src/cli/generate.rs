@@ -49,14 +49,17 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     let name = args.model.display().to_string();
     let (network, summary) = match args.method {
         Method::Edges => super::generate_edges::generate(&mesh, &args.edges, &name, &bar)?,
-        Method::Patches => {
-            let _ = &args.patches;
-            anyhow::bail!("method `patches` is not implemented yet")
-        }
+        Method::Patches => (
+            super::generate_patches::generate(&mesh, &args.patches, &bar)
+                .map_err(|e| e.context(name.clone()))?,
+            Vec::new(),
+        ),
     };
     let mut network = network;
     let counts = composition_counts(&mut network);
-    network.write(&args.output, ctx.force)?;
+    network
+        .write(&args.output, ctx.force)
+        .exit_code(Exit::Output)?;
     if !ctx.quiet {
         for line in summary {
             println!("{line}");
