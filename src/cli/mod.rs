@@ -17,6 +17,7 @@ mod plan;
 mod preview;
 mod profiles;
 pub mod progress;
+mod serve;
 mod sheet;
 mod simulate;
 mod stream;

@@ -48,8 +48,10 @@ pub struct Args {
     /// Exit with code 3 when the wire collides with the machine or itself.
     #[arg(long)]
     fail_on_collision: bool,
-    // The `stream` helper adds `--serve` here (src/cli/serve.rs): the simulator behind a
-    // pseudo-terminal; `program` is optional for that reason.
+    /// `--serve`: the simulator behind a pseudo-terminal (src/cli/serve.rs); `program` is
+    /// optional for that reason.
+    #[command(flatten)]
+    serve: super::serve::ServeArgs,
 }
 
 /// The wire number from a program's first comment ("wireart program: wire N of M").
@@ -59,9 +61,44 @@ fn wire_from_comment(text: &str) -> Option<usize> {
     rest.split_whitespace().next()?.parse().ok()
 }
 
+/// `--serve`: the profile and simulator options, then the device (src/cli/serve.rs).
+fn serve_run(args: &Args, ctx: Ctx) -> anyhow::Result<()> {
+    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
+    let springback = match &args.springback {
+        Some(s) => Some(
+            SpringbackSpec::parse_override(s)
+                .map_err(|e| anyhow::anyhow!("--springback {e}"))
+                .exit_code(Exit::Input)?
+                .model(),
+        ),
+        None => None,
+    };
+    let opts = SimOptions {
+        springback,
+        die_radius_mm: None,
+    };
+    super::serve::run(
+        &args.serve,
+        &profile,
+        opts,
+        args.output.as_deref(),
+        args.report.as_deref(),
+        ctx,
+    )
+}
+
 /// Run `wireart simulate`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
-    let Some(program) = args.program.clone() else {
+    if args.serve.serve && args.program.is_some() {
+        return Err(anyhow::anyhow!(
+            "--serve takes no PROGRAM: a host streams it (wireart stream --port DEVICE)"
+        ))
+        .exit_code(Exit::Input);
+    }
+    let Some(program) = args.program.clone().filter(|_| !args.serve.serve) else {
+        if args.serve.serve {
+            return serve_run(&args, ctx);
+        }
         return Err(anyhow::anyhow!("give a PROGRAM file to simulate")).exit_code(Exit::Input);
     };
     let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;

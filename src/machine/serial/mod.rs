@@ -98,6 +98,16 @@ pub trait LineExecutor: Send {
     fn execute(&mut self, text: &str, line_no: usize) -> Result<(), String>;
 }
 
+/// The offline simulator behind the simulated device: every accepted line is executed as the
+/// offline `wireart simulate` would execute it; its refusals become the protocol's error replies.
+impl LineExecutor for crate::machine::sim::Simulator {
+    fn execute(&mut self, text: &str, line_no: usize) -> Result<(), String> {
+        self.execute_line(text, line_no)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+}
+
 /// A [`LineExecutor`] that records every executed line; the exact sequence is what a stream
 /// must reproduce (nothing skipped, nothing doubled).
 #[derive(Debug, Default, Clone, PartialEq, Eq)]

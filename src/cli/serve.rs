@@ -1,0 +1,214 @@
+//! `wireart simulate --serve --profile P [--link PATH] [-o formed.obj]`: the simulated bender as
+//! a serial device on a pseudo-terminal, speaking the profile's protocol like its firmware
+//! (see `wireart::machine::serial::device` for what is modelled). Prints the device path (and
+//! points `--link` at it), executes what it receives with the offline simulator and, on Ctrl-C /
+//! SIGTERM (or after one job with `--once`), writes the formed wire and the report.
+//!
+//! After an injected disconnect the machine "power-cycles": a new pseudo-terminal is opened (its
+//! path printed, the link moved) and the wire formed so far is kept, so `wireart stream --resume`
+//! can finish the job.
+
+use super::exit::{Exit, WithExit};
+use super::Ctx;
+use anyhow::Context;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+use wireart::machine::serial::device::{Device, DeviceOptions, Faults, SessionEnd};
+use wireart::machine::serial::pty::{make_link, Pty};
+use wireart::machine::serial::Protocol;
+use wireart::machine::sim::{SimOptions, Simulator};
+use wireart::machine::Profile;
+use wireart::output::write_atomic;
+
+/// The `--serve` options of `wireart simulate`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ServeArgs {
+    /// Serve the simulated machine on a pseudo-terminal (no PROGRAM: a host streams it).
+    #[arg(long)]
+    pub serve: bool,
+    /// Make this path a symlink to the device (replaced when the device changes).
+    #[arg(long, requires = "serve")]
+    pub link: Option<PathBuf>,
+    /// Processing time of one command, in milliseconds.
+    #[arg(long, default_value_t = 1.0, requires = "serve")]
+    pub process_ms: f64,
+    /// Model the time each byte takes at the profile's baud rate (10 bits per byte).
+    #[arg(long, requires = "serve")]
+    pub model_baud: bool,
+    /// GRBL: start in the alarm lock, as with homing enabled (`$X` or `$H` to clear).
+    #[arg(long, requires = "serve")]
+    pub alarm_lock: bool,
+    /// Do not acknowledge the N-th line (it still runs).
+    #[arg(long, value_name = "N", requires = "serve")]
+    pub drop_ack: Option<usize>,
+    /// Flip one bit of each received byte with probability P.
+    #[arg(long, value_name = "P", default_value_t = 0.0, requires = "serve")]
+    pub corrupt: f64,
+    /// Drop the link after acknowledging N lines (once; the machine keeps its wire).
+    #[arg(long, value_name = "N", requires = "serve")]
+    pub disconnect_after: Option<usize>,
+    /// Answer the N-th line with an error instead of running it.
+    #[arg(long, value_name = "N", requires = "serve")]
+    pub error_at: Option<usize>,
+    /// Seed of the fault generator.
+    #[arg(long, default_value_t = 1, requires = "serve")]
+    pub seed: u64,
+    /// Exit (writing the outputs) when the first host closes the port after a clean session.
+    #[arg(long, requires = "serve")]
+    pub once: bool,
+    /// Write every line received (`>`) and sent (`<`) to this file at the end.
+    #[arg(long, requires = "serve")]
+    pub serve_log: Option<PathBuf>,
+}
+
+/// Serve until stopped; then write `output` (formed wire OBJ) and `report` (JSON).
+pub fn run(
+    args: &ServeArgs,
+    profile: &Profile,
+    sim: SimOptions,
+    output: Option<&Path>,
+    report: Option<&Path>,
+    ctx: Ctx,
+) -> anyhow::Result<()> {
+    if !(args.corrupt >= 0.0 && args.corrupt <= 1.0) {
+        return Err(anyhow::anyhow!(
+            "--corrupt {}: must be in [0, 1]",
+            args.corrupt
+        ))
+        .exit_code(Exit::Input);
+    }
+    if !(args.process_ms >= 0.0 && args.process_ms.is_finite()) {
+        return Err(anyhow::anyhow!(
+            "--process-ms {}: must be ≥ 0",
+            args.process_ms
+        ))
+        .exit_code(Exit::Input);
+    }
+    // Refuse to clobber outputs before serving, not after the job.
+    for p in [output, report].into_iter().flatten() {
+        if p.exists() && !ctx.force {
+            return Err(anyhow::anyhow!(
+                "{} exists; pass --force to overwrite it",
+                p.display()
+            ))
+            .exit_code(Exit::Output);
+        }
+    }
+    let protocol: Protocol = profile.serial.protocol.into();
+    let mut opts = DeviceOptions::new(protocol);
+    opts.baud = profile.serial.baud;
+    opts.model_byte_time = args.model_baud;
+    opts.process = Duration::from_secs_f64(args.process_ms / 1e3);
+    opts.boot_alarm = args.alarm_lock;
+    opts.faults = Faults {
+        drop_ack: args.drop_ack,
+        corrupt: args.corrupt,
+        disconnect_after: args.disconnect_after,
+        error_at: args.error_at,
+        seed: args.seed,
+    };
+    let mut device = Device::new(Simulator::new(profile, &sim), opts);
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+
+    let mut sessions = 0usize;
+    'device: loop {
+        let mut pty = Pty::open().exit_code(Exit::Device)?;
+        pty.release_slave();
+        if let Some(link) = &args.link {
+            make_link(link, &pty.path).exit_code(Exit::Output)?;
+        }
+        // The path on stdout, for scripts; the rest on stderr.
+        println!("{}", pty.path.display());
+        let _ = std::io::stdout().flush();
+        if !ctx.quiet {
+            eprintln!(
+                "simulated {} bender ({protocol}, {} baud) on {}{}",
+                profile.name(),
+                profile.serial.baud,
+                pty.path.display(),
+                args.link
+                    .as_ref()
+                    .map_or(String::new(), |l| format!(" (link {})", l.display()))
+            );
+        }
+        loop {
+            if !device.wait_for_host(&mut pty.master, &stop) {
+                break 'device;
+            }
+            sessions += 1;
+            let end = device
+                .serve(&mut pty.master, &stop)
+                .exit_code(Exit::Device)?;
+            match end {
+                SessionEnd::Stopped => break 'device,
+                SessionEnd::Disconnected => {
+                    if !ctx.quiet {
+                        eprintln!(
+                            "link dropped after {} acknowledged lines (fault injection); the machine keeps its wire",
+                            device.stats.acked
+                        );
+                    }
+                    continue 'device;
+                }
+                SessionEnd::HostClosed => {
+                    if args.once {
+                        break 'device;
+                    }
+                }
+            }
+        }
+    }
+
+    let stats = device.stats.clone();
+    let sim_report = device.into_executor().finish();
+    let mut json = sim_report.to_json(None);
+    if let Some(obj) = json.as_object_mut() {
+        obj.insert(
+            "serial".into(),
+            serde_json::json!({
+                "protocol": protocol.to_string(),
+                "sessions": sessions,
+                "executed": stats.executed,
+                "acknowledged": stats.acked,
+                "resends": stats.resends,
+                "duplicates_dropped": stats.duplicates,
+                "dropped_acks": stats.dropped_acks,
+                "corrupted_bytes": stats.corrupted,
+                "overflowed_bytes": stats.overflowed,
+                "rx_peak_bytes": stats.rx_peak,
+                "pauses": stats.pauses,
+            }),
+        );
+    }
+    let json_text = serde_json::to_string_pretty(&json).expect("json") + "\n";
+    if let Some(p) = output {
+        write_atomic(p, sim_report.to_obj().as_bytes(), true)?;
+    }
+    if let Some(p) = report {
+        write_atomic(p, json_text.as_bytes(), true)?;
+    }
+    if let Some(p) = &args.serve_log {
+        let mut text = stats.log.join("\n");
+        text.push('\n');
+        write_atomic(p, text.as_bytes(), true)
+            .with_context(|| format!("writing the log {}", p.display()))?;
+    }
+    if !ctx.quiet {
+        eprintln!(
+            "served {sessions} session(s): {} lines run, {} resend requests, {} bends formed, developed {:.2} mm",
+            stats.executed,
+            stats.resends,
+            sim_report.bends.len(),
+            sim_report.developed_length_mm
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,268 @@
+//! `wireart simulate --serve` and `wireart stream`, both as the binary, over a pseudo-terminal:
+//! for each bundled profile's protocol, a program emitted by the profile's dialect forms the same
+//! wire as the offline simulation; Marlin with corruption and a dropped ack too (resends in the
+//! log); a disconnect resumed from the journal. Every wait is bounded.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+use wireart::bend::plan::{Step, WirePlan};
+use wireart::machine::dialect::emit;
+use wireart::machine::Profile;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_wireart"))
+}
+
+fn step(feed: f64, rot: f64, bend: f64) -> Step {
+    Step {
+        feed_mm: feed,
+        rotate_deg: rot,
+        bend_deg: bend,
+        commanded_bend_deg: bend * 1.06 + bend.signum() * 2.0,
+    }
+}
+
+/// A small 3D wire (planar when `flat`), emitted in `profile`'s dialect.
+fn program(profile: &str, flat: bool) -> String {
+    let rot = |r: f64| if flat { 0.0 } else { r };
+    let steps = vec![
+        step(20.0, 0.0, 30.0),
+        step(15.0, rot(90.0), -45.0),
+        step(12.5, rot(-30.0), 60.0),
+        step(18.0, rot(45.0), 25.0),
+        step(10.0, rot(120.0), -35.0),
+        step(22.0, 0.0, 0.0),
+    ];
+    let wire = WirePlan {
+        mm_per_unit: 1.0,
+        bend_radius_mm: 2.8,
+        target_mm: vec![[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]],
+        developed_length_mm: 100.0,
+        cut_length_mm: 140.0,
+        deviation_mm: 0.0,
+        warnings: vec![],
+        steps,
+        joints: vec![],
+    };
+    let p = Profile::load(profile).unwrap();
+    emit(&wire, 1, 1, &p).unwrap().to_text()
+}
+
+/// A served device: the child and the path it printed.
+struct Served {
+    child: Child,
+    path: String,
+}
+
+fn serve(profile: &str, dir: &Path, extra: &[&str]) -> Served {
+    let mut child = bin()
+        .args([
+            "simulate",
+            "--serve",
+            "--profile",
+            profile,
+            "--once",
+            "--process-ms",
+            "0",
+        ])
+        .arg("--link")
+        .arg(dir.join("bender"))
+        .arg("-o")
+        .arg(dir.join("served.obj"))
+        .arg("--report")
+        .arg(dir.join("served.json"))
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.as_mut().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    let path = first.trim().to_string();
+    assert!(
+        path.starts_with("/dev/pts/"),
+        "device path printed: {path:?}"
+    );
+    Served { child, path }
+}
+
+/// Wait for the served device to exit (bounded), returning its stderr.
+fn finish(mut s: Served) -> String {
+    let t = Instant::now();
+    loop {
+        if let Some(st) = s.child.try_wait().unwrap() {
+            let mut err = String::new();
+            std::io::Read::read_to_string(s.child.stderr.as_mut().unwrap(), &mut err).unwrap();
+            assert!(st.success(), "serve failed: {err}");
+            return err;
+        }
+        if t.elapsed() > Duration::from_secs(60) {
+            let _ = s.child.kill();
+            panic!("the served device did not exit");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn offline(profile: &str, prog: &Path, out: &Path) {
+    let o = bin()
+        .args(["simulate"])
+        .arg(prog)
+        .args(["--profile", profile, "-q", "-o"])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn stream(
+    profile: &str,
+    prog: &Path,
+    port: &Path,
+    dir: &Path,
+    extra: &[&str],
+) -> std::process::Output {
+    bin()
+        .arg("stream")
+        .arg(prog)
+        .arg("--port")
+        .arg(port)
+        .args(["--profile", profile, "--yes", "-q"])
+        .arg("--journal")
+        .arg(dir.join("job.journal"))
+        .arg("--log")
+        .arg(dir.join("wire.log"))
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn setup(profile: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let prog = dir.path().join("wire-01.gcode");
+    std::fs::write(&prog, program(profile, profile == "planar")).unwrap();
+    offline(profile, &prog, &dir.path().join("offline.obj"));
+    (dir, prog)
+}
+
+fn same_wire(dir: &Path) {
+    let a = std::fs::read_to_string(dir.join("offline.obj")).unwrap();
+    let b = std::fs::read_to_string(dir.join("served.obj")).unwrap();
+    assert!(a.lines().filter(|l| l.starts_with("v ")).count() > 10);
+    assert_eq!(a, b, "the served machine formed a different wire");
+}
+
+#[test]
+fn each_protocol_forms_the_offline_wire() {
+    for profile in ["grbl", "marlin", "planar"] {
+        let (dir, prog) = setup(profile);
+        let s = serve(profile, dir.path(), &[]);
+        let out = stream(profile, &prog, &dir.path().join("bender"), dir.path(), &[]);
+        assert!(
+            out.status.success(),
+            "{profile}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        finish(s);
+        same_wire(dir.path());
+    }
+}
+
+#[test]
+fn marlin_with_corruption_and_a_dropped_ack_forms_the_same_wire() {
+    let (dir, prog) = setup("marlin");
+    let s = serve(
+        "marlin",
+        dir.path(),
+        &["--corrupt", "0.01", "--drop-ack", "6", "--seed", "3"],
+    );
+    let out = stream(
+        "marlin",
+        &prog,
+        &dir.path().join("bender"),
+        dir.path(),
+        &["--timeout", "1.5"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    finish(s);
+    same_wire(dir.path());
+    let log = std::fs::read_to_string(dir.path().join("wire.log")).unwrap();
+    assert!(log.contains("< Resend: "), "the log shows the resends");
+    assert!(log.contains("M105"), "the lost ok was probed");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("served.json")).unwrap())
+            .unwrap();
+    assert!(report["serial"]["resends"].as_u64().unwrap() > 0);
+    assert_eq!(report["serial"]["dropped_acks"], 1);
+}
+
+#[test]
+fn a_disconnect_resumes_and_forms_the_same_wire() {
+    let (dir, prog) = setup("grbl");
+    let text = std::fs::read_to_string(&prog).unwrap();
+    // The link drops right after the last line of the third step ran.
+    let p = wireart::machine::serial::program_from_text(&text, 1, 1);
+    let end3 = p.lines.iter().rposition(|l| l.step == Some(3)).unwrap();
+    let n = p.lines[..=end3]
+        .iter()
+        .filter(|l| {
+            !wireart::machine::serial::wire_text(&l.text, wireart::machine::serial::Protocol::Grbl)
+                .is_empty()
+        })
+        .count();
+    let s = serve("grbl", dir.path(), &["--disconnect-after", &n.to_string()]);
+    let link = dir.path().join("bender");
+    let first_target = std::fs::read_link(&link).unwrap();
+    assert_eq!(
+        first_target,
+        PathBuf::from(&s.path),
+        "the link points at the printed device"
+    );
+    let out = stream("grbl", &prog, &link, dir.path(), &[]);
+    assert_eq!(
+        out.status.code(),
+        Some(5),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The machine comes back on a new device; the link follows it.
+    let t = Instant::now();
+    while std::fs::read_link(&link).unwrap() == first_target {
+        assert!(t.elapsed() < Duration::from_secs(20), "link not moved");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = bin()
+        .args(["stream", "--resume"])
+        .arg(dir.path().join("job.journal"))
+        .arg("--port")
+        .arg(&link)
+        .args(["--profile", "grbl", "--yes", "-q"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    finish(s);
+    same_wire(dir.path());
+}
+
+#[test]
+fn an_error_reply_stops_the_stream() {
+    let (dir, prog) = setup("grbl");
+    let s = serve("grbl", dir.path(), &["--error-at", "7"]);
+    let out = stream("grbl", &prog, &dir.path().join("bender"), dir.path(), &[]);
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("machine error at wire-01.gcode line"), "{err}");
+    finish(s);
+}
