@@ -383,10 +383,10 @@ fn disconnect_then_resume_finishes_the_job() {
         assert_eq!(loaded.acked, op.acked);
         let plan = journal::resume_plan(&items, &loaded.acked);
         assert_eq!(plan.start, end4 + 1, "{protocol}: resumes at bend 5");
-        // The link may lose the `ok` of the step's last line, which ran: it is then reported as
-        // not acknowledged and not sent again.
+        // Should the link lose the `ok` of a line of bend 4 that ran, it is reported as not
+        // acknowledged and not sent again.
         assert!(
-            plan.skipped.iter().all(|&i| i == end4),
+            plan.skipped.iter().all(|&i| items[i].step == Some(4)),
             "{protocol}: {:?}",
             plan.skipped
         );

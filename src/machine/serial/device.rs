@@ -32,6 +32,9 @@ use std::io::ErrorKind;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+/// How long the link stays up after the last reply before an injected disconnect.
+const LINGER: Duration = Duration::from_millis(300);
+
 /// Faults to inject.
 #[derive(Debug, Clone, Default)]
 pub struct Faults {
@@ -284,7 +287,10 @@ impl<E: LineExecutor> Device<E> {
                     });
                 }
                 if last_before_disconnect {
+                    // A pty discards what the host has not read yet when the master closes; keep
+                    // the link up briefly so "acknowledged N lines" means the host has the N oks.
                     let _ = port.flush();
+                    std::thread::sleep(LINGER);
                     return Ok(SessionEnd::Disconnected);
                 }
             }
