@@ -5,6 +5,7 @@
 
 mod edges;
 mod mesh;
+mod patches;
 mod paths;
 mod sheet;
 mod stream;
@@ -39,6 +40,9 @@ fn main() {
     }
     if bench.wants("paths") {
         paths::run(&mut bench);
+    }
+    if bench.wants("patches") {
+        patches::run(&mut bench);
     }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
