@@ -50,10 +50,20 @@ fn program(profile: &str, flat: bool) -> String {
     emit(&wire, 1, 1, &p).unwrap().to_text()
 }
 
-/// A served device: the child and the path it printed.
+/// A served device: the child, the path it printed first, and the paths it prints later.
 struct Served {
     child: Child,
     path: String,
+    paths: std::sync::mpsc::Receiver<String>,
+}
+
+impl Served {
+    /// The next device path the server prints (after a power cycle), waiting at most 30 s.
+    fn next_path(&self) -> String {
+        self.paths
+            .recv_timeout(Duration::from_secs(30))
+            .expect("the device came back")
+    }
 }
 
 fn serve(profile: &str, dir: &Path, extra: &[&str]) -> Served {
@@ -78,16 +88,21 @@ fn serve(profile: &str, dir: &Path, extra: &[&str]) -> Served {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    let mut out = BufReader::new(child.stdout.take().unwrap());
     let mut first = String::new();
-    BufReader::new(child.stdout.as_mut().unwrap())
-        .read_line(&mut first)
-        .unwrap();
+    out.read_line(&mut first).unwrap();
     let path = first.trim().to_string();
     assert!(
         path.starts_with("/dev/pts/"),
         "device path printed: {path:?}"
     );
-    Served { child, path }
+    let (tx, paths) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for l in out.lines().map_while(Result::ok) {
+            let _ = tx.send(l.trim().to_string());
+        }
+    });
+    Served { child, path, paths }
 }
 
 /// Wait for the served device to exit (bounded), returning its stderr.
@@ -234,11 +249,9 @@ fn a_disconnect_resumes_and_forms_the_same_wire() {
         String::from_utf8_lossy(&out.stderr)
     );
     // The machine comes back on a new device; the link follows it.
-    let t = Instant::now();
-    while std::fs::read_link(&link).unwrap() == first_target {
-        assert!(t.elapsed() < Duration::from_secs(20), "link not moved");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let second = s.next_path();
+    assert!(second.starts_with("/dev/pts/"));
+    assert_eq!(std::fs::read_link(&link).unwrap(), PathBuf::from(&second));
     let out = bin()
         .args(["stream", "--resume"])
         .arg(dir.path().join("job.journal"))
