@@ -22,7 +22,9 @@
 //!    trails is unchanged. Candidates are taken cheapest cost increase first (a heap with lazy
 //!    deletion), then a final pass over all nodes joins whatever is left, so every component
 //!    ends as `o/2` open trails, or one closed circuit when `o = 0`.
-//! 4. **Cut at the virtual links.** Each open trail runs from one virtual link to the next; a
+//! 4. **Local improvement.** A 2-opt pass re-pairs two transitions at a node when that lowers
+//!    the summed cost and keeps the count (rules at `improve`), a few passes at most.
+//! 5. **Cut at the virtual links.** Each open trail runs from one virtual link to the next; a
 //!    closed circuit is returned closed (its start is chosen by the caller).
 //!
 //! Everything is ordered by indices, so the result is deterministic. Time is
@@ -221,7 +223,23 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
         *slot = list;
     }
 
-    // Step 4: trace the circuits, cutting at the virtual links.
+    // The final pairing as a partner per half-edge (VIRT at a path end).
+    let mut partner = vec![VIRT; nh];
+    for (t, &(x, y)) in st.trans.iter().enumerate() {
+        if st.alive[t] {
+            if x != VIRT {
+                partner[x] = y;
+            }
+            if y != VIRT {
+                partner[y] = x;
+            }
+        }
+    }
+
+    // Step 4: local improvement (2-opt on transitions) that keeps the count.
+    improve(&inc, &mut partner, &cost);
+
+    // Step 5: trace the circuits, cutting at the virtual links.
     let mut used = vec![false; nh];
     let mut trails: Vec<(usize, Trail)> = Vec::new();
     let walk = |start: usize, used: &mut Vec<bool>| -> Trail {
@@ -234,9 +252,7 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
                 curve: cur / 2,
                 reversed: cur % 2 == 1,
             });
-            let other = cur ^ 1;
-            let (a, b) = st.trans[st.tr_of[other]];
-            let p = if a == other { b } else { a };
+            let p = partner[cur ^ 1];
             if p == VIRT || p == start {
                 return Trail {
                     uses,
@@ -247,17 +263,9 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
         }
     };
     // Open trails from their virtual link at the lowest-numbered odd node.
-    for ts in &node_trans {
-        for &t in ts {
-            let (a, b) = st.trans[t];
-            let h = if a == VIRT {
-                b
-            } else if b == VIRT {
-                a
-            } else {
-                continue;
-            };
-            if !used[h] {
+    for hs in &inc {
+        for &h in hs {
+            if partner[h] == VIRT && !used[h] {
                 let tr = walk(h, &mut used);
                 let key = tr.uses.iter().map(|u| u.curve).min().unwrap_or(0);
                 trails.push((key, tr));
@@ -273,6 +281,142 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
     }
     trails.sort_by_key(|(k, _)| *k);
     trails.into_iter().map(|(_, t)| t).collect()
+}
+
+/// Most passes of the local improvement over all nodes.
+const IMPROVE_PASSES: usize = 3;
+
+/// Step 4, local improvement: at every node, re-pair two transitions `a→b`, `c→d` (`a`, `c`
+/// arriving, `b`, `d` leaving) when that lowers the summed cost and keeps the paths:
+///
+/// * on one trail, `(a,c),(b,d)` reverses the stretch between the two passes and keeps one
+///   trail (the other re-pairing would cut a cycle off);
+/// * on two different (open) trails, either re-pairing swaps their tails and keeps two trails.
+///
+/// The virtual link takes part like a curve end with cost 0, so a path end can move to a
+/// better curve end at its node. Trails are relabelled after each accepted move; the total
+/// relabelling work is capped at a few times the network size.
+fn improve(inc: &[Vec<usize>], partner: &mut [usize], cost: &dyn Fn(usize, usize) -> f64) {
+    let nh = partner.len();
+    let mut trail = vec![usize::MAX; nh];
+    let mut depart = vec![false; nh];
+    let mut next_id = 0usize;
+    // Label the trail through half-edge `h` (walking so that `h` departs); returns its size.
+    let label = |h: usize,
+                 partner: &[usize],
+                 trail: &mut [usize],
+                 depart: &mut [bool],
+                 id: usize|
+     -> usize {
+        let mut n = 0;
+        let mut cur = h;
+        loop {
+            trail[cur] = id;
+            depart[cur] = true;
+            trail[cur ^ 1] = id;
+            depart[cur ^ 1] = false;
+            n += 1;
+            let p = partner[cur ^ 1];
+            if p == VIRT || p == h {
+                if p == h {
+                    return n;
+                }
+                break;
+            }
+            cur = p;
+        }
+        // Backwards from h: partner[h] arrives, its curve's other end departs.
+        let mut x = partner[h];
+        while x != VIRT {
+            trail[x] = id;
+            depart[x] = false;
+            trail[x ^ 1] = id;
+            depart[x ^ 1] = true;
+            n += 1;
+            x = partner[x ^ 1];
+        }
+        n
+    };
+    for h in 0..nh {
+        if trail[h] == usize::MAX {
+            label(h, partner, &mut trail, &mut depart, next_id);
+            next_id += 1;
+        }
+    }
+    let mut budget = 8 * nh + 64;
+    let mut ends: Vec<usize> = Vec::new();
+    for _ in 0..IMPROVE_PASSES {
+        let mut improved = false;
+        for hs in inc {
+            if hs.len() < 3 {
+                // One transition at the node: nothing to re-pair.
+                continue;
+            }
+            // The transitions at the node as (arriving, leaving); VIRT takes the free role.
+            ends.clear();
+            ends.extend_from_slice(hs);
+            let mut k1 = 0;
+            while k1 < ends.len() {
+                let mut k2 = k1 + 1;
+                while k2 < ends.len() {
+                    let (h1, h2) = (ends[k1], ends[k2]);
+                    let (p1, p2) = (partner[h1], partner[h2]);
+                    // Skip the same transition, and visit each pair of transitions once.
+                    if p1 == h2 || (p1 != VIRT && p1 < h1) || (p2 != VIRT && p2 < h2) {
+                        k2 += 1;
+                        continue;
+                    }
+                    let orient = |h: usize, p: usize| {
+                        if depart[h] {
+                            (p, h)
+                        } else {
+                            (h, p)
+                        }
+                    };
+                    let (a, b) = orient(h1, p1);
+                    let (c, d) = orient(h2, p2);
+                    let old = cost(a, b) + cost(c, d);
+                    let same = trail[h1] == trail[h2];
+                    let ac = cost(a, c) + cost(b, d);
+                    let ad = if same {
+                        f64::INFINITY
+                    } else {
+                        cost(a, d) + cost(b, c)
+                    };
+                    let (new, pairs) = if ac <= ad {
+                        (ac, [(a, c), (b, d)])
+                    } else {
+                        (ad, [(a, d), (b, c)])
+                    };
+                    if new < old - 1e-9 && budget > 0 {
+                        for (x, y) in pairs {
+                            if x != VIRT {
+                                partner[x] = y;
+                            }
+                            if y != VIRT {
+                                partner[y] = x;
+                            }
+                        }
+                        improved = true;
+                        // Relabel the trail(s) through the four ends.
+                        for h in [a, b, c, d] {
+                            if h == VIRT {
+                                continue;
+                            }
+                            let n = label(h, partner, &mut trail, &mut depart, next_id);
+                            next_id += 1;
+                            budget = budget.saturating_sub(n);
+                        }
+                    }
+                    k2 += 1;
+                }
+                k1 += 1;
+            }
+        }
+        if !improved || budget == 0 {
+            break;
+        }
+    }
 }
 
 /// The half-edges at every node, in increasing order (a loop contributes both its ends).
