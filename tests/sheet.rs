@@ -399,6 +399,15 @@ fn a_wire_larger_than_the_page_tiles_or_fits() {
         .collect();
     assert_eq!(flat.len(), 1);
     assert!(flat[0].1.contains("NOT FULL SIZE"));
+    // The scale is a ruler-friendly 1:n.
+    let at = flat[0].1.find("SCALED 1:").expect("scale printed") + "SCALED 1:".len();
+    let n: f64 = flat[0].1[at..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!([2.0, 2.5, 3.0, 4.0, 5.0, 7.5].contains(&n), "1:{n}");
 }
 
 #[test]
@@ -548,6 +557,29 @@ fn write_plans_for_inspection() {
     ] {
         std::fs::write(
             dir.join(format!("{name}.json")),
+            serde_json::to_string_pretty(&plan).unwrap(),
+        )
+        .unwrap();
+    }
+    // Optionally a plan from real paths (100 mm per model unit, corners as bends).
+    if let Ok(paths) = std::env::var("WIREART_PATHS_IN") {
+        let text = std::fs::read_to_string(&paths).unwrap();
+        let ps = wireart::paths::PathSet::from_json_str(&text, &paths).unwrap();
+        let wires = ps
+            .paths
+            .iter()
+            .map(|p| {
+                let pts: Vec<[f64; 3]> = p
+                    .points
+                    .iter()
+                    .map(|q| [q.x * 100.0, q.y * 100.0, q.z * 100.0])
+                    .collect();
+                plans::wire(&pts, 1.0)
+            })
+            .collect();
+        let plan = plans::plan(wires);
+        std::fs::write(
+            dir.join("paths-plan.json"),
             serde_json::to_string_pretty(&plan).unwrap(),
         )
         .unwrap();

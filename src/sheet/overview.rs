@@ -4,7 +4,7 @@
 
 use super::labels::Junctions;
 use super::page::{clip_text, Anchor, Page, Rect};
-use super::table::{self, Column, ROW_H, TABLE_TEXT};
+use super::table::{self, Column, ROW_H};
 use super::views::{draw_view, fit_scale, Item, Marker, MarkerKind, View};
 use super::wire::scale_text;
 use super::{bend_count, colour, SheetOptions};
@@ -97,16 +97,13 @@ pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> V
         );
         let mut top = MARGIN + 10.0;
         if pg == 1 {
-            let dia = opts.wire_diameter_mm.map_or("wire Ø —".to_string(), |d| {
-                format!("wire Ø {} mm", super::page::num(d))
-            });
-            let mat = opts.material.clone().unwrap_or_else(|| "material —".into());
-            let l2 = format!(
-                "{} wires · total cut length {} mm · profile {} · {dia} · {mat}",
-                plan.wires.len(),
-                table::fixed(total_cut, 1),
-                plan.profile,
-            );
+            let mut parts = vec![
+                format!("{} wires", plan.wires.len()),
+                format!("total cut length {} mm", table::fixed(total_cut, 1)),
+                format!("profile {}", plan.profile),
+            ];
+            parts.extend(opts.wire_spec());
+            let l2 = parts.join(" · ");
             page.text(
                 MARGIN,
                 y1 + 6.0,
@@ -155,7 +152,6 @@ pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> V
             break;
         }
     }
-    let _ = TABLE_TEXT;
     out
 }
 
