@@ -3,6 +3,7 @@
 //! Times every stage and prints one table per section; writes all rows as JSON to
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
+mod machine;
 mod mesh;
 mod paths;
 mod sheet;
@@ -34,6 +35,9 @@ fn main() {
     }
     if bench.wants("paths") {
         paths::run(&mut bench);
+    }
+    if bench.wants("machine") {
+        machine::run(&mut bench);
     }
     if bench.wants("sheet") {
         sheet::run(&mut bench);

@@ -179,6 +179,8 @@ pub struct Simulator {
     p: Point3,
     frame: Matrix3<f64>,
     points: Vec<Point3>,
+    /// Bounding spheres (centre, radius) of finished chunks of `CHUNK` points.
+    chunks: Vec<(Point3, f64)>,
     s: f64,
     straight_since_bend: f64,
     fed: f64,
@@ -195,6 +197,9 @@ pub struct Simulator {
     ended: bool,
     stock_reported: bool,
 }
+
+/// Points per bounding sphere in the body sweep.
+const CHUNK: usize = 32;
 
 /// Arc sampling: at most this many degrees per chord.
 const ARC_STEP_DEG: f64 = 5.0;
@@ -232,6 +237,7 @@ impl Simulator {
             p: Point3::origin(),
             frame: Matrix3::identity(),
             points: vec![Point3::origin()],
+            chunks: Vec::new(),
             s: 0.0,
             straight_since_bend: 0.0,
             fed: 0.0,
@@ -501,31 +507,55 @@ impl Simulator {
         let r_die = self.radius;
         let tol = self.diameter / 2.0;
         let body = self.head_depth + tol;
-        let mut deepest: Option<(f64, usize)> = None;
-        for (i, x) in self.points.iter().enumerate() {
-            let rel = x - self.p;
+        // Lowest m_x a part point reaches during the sweep.
+        let p0 = self.p;
+        let min_x = |x: &Point3| -> f64 {
+            let rel = x - p0;
             let mx = -rel.dot(&t);
             // Polar coordinates about the die axis; mirror y for a negative bend so the sweep
             // is always counter-clockwise.
             let my = sg * rel.dot(&n) - r_die;
             let r = (mx * mx + my * my).sqrt();
-            if r <= tol {
-                continue;
-            }
             let psi = my.atan2(mx);
             // Does ψ + α pass through π for α ∈ [0, sweep]?
             let to_pi = (std::f64::consts::PI - psi).rem_euclid(std::f64::consts::TAU);
-            let min_x = if to_pi <= sweep {
+            if to_pi <= sweep {
                 -r
             } else {
                 (r * psi.cos()).min(r * (psi + sweep).cos())
-            };
-            if min_x < -body {
-                let depth = -min_x - self.head_depth;
+            }
+        };
+        // Bounding spheres of finished chunks of points (the part is rigid, so they never
+        // change): a chunk whose centre stays at m_x ≥ −body + radius cannot enter the body.
+        let done = self.points.len().saturating_sub(1) / CHUNK;
+        while self.chunks.len() < done {
+            let k = self.chunks.len();
+            let pts = &self.points[k * CHUNK..(k + 1) * CHUNK];
+            let c = pts.iter().fold(Vec3::zeros(), |a, q| a + q.coords) / CHUNK as f64;
+            let c = Point3::from(c);
+            let rad = pts.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
+            self.chunks.push((c, rad));
+        }
+        let mut deepest: Option<(f64, usize)> = None;
+        let mut check = |i: usize, x: &Point3| {
+            let m = min_x(x);
+            if m < -body {
+                let depth = -m - self.head_depth;
                 if deepest.is_none_or(|(d, _)| depth > d) {
                     deepest = Some((depth, i));
                 }
             }
+        };
+        for (k, (c, rad)) in self.chunks.iter().enumerate() {
+            if min_x(c) - rad >= -body {
+                continue;
+            }
+            for i in k * CHUNK..(k + 1) * CHUNK {
+                check(i, &self.points[i]);
+            }
+        }
+        for i in self.chunks.len() * CHUNK..self.points.len() {
+            check(i, &self.points[i]);
         }
         if let Some((depth, i)) = deepest {
             let s = arc_length_at(&self.points, i);
@@ -586,24 +616,44 @@ impl Simulator {
         } else {
             20.0 * d
         };
-        let pairs = grid.close_pairs(d, |a, b| (b - a).abs() > gap);
-        // Merge pairs of one crossing: close in both arc lengths.
-        let mut clusters: Vec<(f64, f64, f64)> = Vec::new();
-        for (dist, a, b) in pairs {
+        // One crossing gives many close pairs: merge them into clusters keyed by both arc
+        // lengths quantised to 4·d, keeping each cluster's closest pair.
+        let q = 4.0 * d;
+        let mut clusters: std::collections::HashMap<(i64, i64), (f64, f64, f64)> =
+            std::collections::HashMap::new();
+        grid.close_pairs(d, |dist, a, b| {
             let (a, b) = if a <= b { (a, b) } else { (b, a) };
-            match clusters
+            if b - a <= gap {
+                return;
+            }
+            let key = ((a / q).floor() as i64, (b / q).floor() as i64);
+            let e = clusters.entry(key).or_insert((dist, a, b));
+            if (dist, a, b) < *e {
+                *e = (dist, a, b);
+            }
+        });
+        let mut clusters: Vec<(f64, f64, f64)> = clusters.into_values().collect();
+        clusters.sort_by(|x, y| x.1.total_cmp(&y.1).then(x.2.total_cmp(&y.2)));
+        // Neighbouring cells of one crossing: keep the first of runs closer than 4·d in both.
+        let mut merged: Vec<(f64, f64, f64)> = Vec::new();
+        for c in clusters {
+            match merged
                 .iter_mut()
-                .find(|c| (c.1 - a).abs() < 4.0 * d && (c.2 - b).abs() < 4.0 * d)
+                .rev()
+                .take(8)
+                .find(|m| (m.1 - c.1).abs() <= q && (m.2 - c.2).abs() <= q)
             {
-                Some(c) => {
-                    if dist < c.0 {
-                        *c = (dist, a, b);
+                Some(m) => {
+                    if c.0 < m.0 {
+                        *m = c;
                     }
                 }
-                None => clusters.push((dist, a, b)),
+                None => merged.push(c),
             }
         }
-        for (dist, a, b) in clusters.into_iter().take(100) {
+        let clusters = merged;
+        let shown = clusters.len().min(100);
+        for (dist, a, b) in clusters.into_iter().take(shown) {
             self.collisions.push(Collision {
                 kind: "self".into(),
                 line: 0,

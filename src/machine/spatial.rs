@@ -120,10 +120,9 @@ impl Grid {
         Grid { pieces, cells }
     }
 
-    /// Pairs of pieces (i < j) closer than `dist` (≤ h/2), with (distance,
-    /// arc length at the closest point on i, on j). `keep` filters by the two arc lengths.
-    pub fn close_pairs<F: Fn(f64, f64) -> bool>(&self, dist: f64, keep: F) -> Vec<(f64, f64, f64)> {
-        let mut out = Vec::new();
+    /// Visit every pair of pieces (i < j) closer than `dist` (≤ h/2) as
+    /// `f(distance, arc length at the closest point on i, on j)`, cells in sorted order.
+    pub fn close_pairs<F: FnMut(f64, f64, f64)>(&self, dist: f64, mut f: F) {
         let mut keys: Vec<&Cell> = self.cells.keys().collect();
         keys.sort_unstable();
         for key in keys {
@@ -145,9 +144,7 @@ impl Grid {
                                 if d < dist {
                                     let sa = a.s + s * (a.b - a.a).norm();
                                     let sb = b.s + t * (b.b - b.a).norm();
-                                    if keep(sa, sb) {
-                                        out.push((d, sa, sb));
-                                    }
+                                    f(d, sa, sb);
                                 }
                             }
                         }
@@ -155,8 +152,6 @@ impl Grid {
                 }
             }
         }
-        out.sort_by(|x, y| x.1.total_cmp(&y.1).then(x.2.total_cmp(&y.2)));
-        out
     }
 }
 
