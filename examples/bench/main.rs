@@ -3,10 +3,13 @@
 //! Times every stage and prints one table per section; writes all rows as JSON to
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
+mod edges;
 mod machine;
 mod mesh;
+mod patches;
 mod paths;
 mod sheet;
+mod stream;
 mod table;
 
 use std::path::PathBuf;
@@ -33,14 +36,23 @@ fn main() {
     if bench.wants("mesh") {
         mesh::run(&mut bench);
     }
+    if bench.wants("edges") {
+        edges::run(&mut bench);
+    }
     if bench.wants("paths") {
         paths::run(&mut bench);
+    }
+    if bench.wants("patches") {
+        patches::run(&mut bench);
     }
     if bench.wants("machine") {
         machine::run(&mut bench);
     }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
+    }
+    if bench.wants("stream") {
+        stream::run(&mut bench);
     }
     let _ = &mut bench;
     bench.print();
