@@ -208,20 +208,35 @@ impl Topology {
         let to = |h: usize| tris[h / 3][(h % 3 + 1) % 3];
 
         // Step 1: halfedges bucketed by smaller endpoint, each bucket sorted by larger one.
-        let (bstart, mut bucket) = rows(nv, (0..3 * nf).map(|h| (from(h).min(to(h)), h)));
+        // Packed keys `(min << 32) | max` keep the sort on plain integers.
+        let key: Vec<u64> = (0..3 * nf)
+            .map(|h| {
+                let (a, b) = (from(h) as u64, to(h) as u64);
+                (a.min(b) << 32) | a.max(b)
+            })
+            .collect();
+        let (bstart, mut bucket) = rows(
+            nv,
+            key.iter()
+                .enumerate()
+                .map(|(h, &k)| ((k >> 32) as usize, h)),
+        );
         for v in 0..nv {
-            bucket[bstart[v]..bstart[v + 1]].sort_unstable_by_key(|&h| (from(h).max(to(h)), h));
+            bucket[bstart[v]..bstart[v + 1]]
+                .sort_unstable_by_key(|&h| ((key[h] & 0xffff_ffff) << 32) | h as u64);
         }
         let mut edges: Vec<[usize; 2]> = Vec::with_capacity(3 * nf / 2 + 1);
         let mut edge_start = vec![0usize];
         let mut face_edges = vec![[usize::MAX; 3]; nf];
+        let mut last = u64::MAX;
         for (i, &h) in bucket.iter().enumerate() {
-            let key = [from(h).min(to(h)), from(h).max(to(h))];
-            if i == 0 || edges.last() != Some(&key) {
+            let k = key[h];
+            if i == 0 || k != last {
                 if i > 0 {
                     edge_start.push(i);
                 }
-                edges.push(key);
+                edges.push([(k >> 32) as usize, (k & 0xffff_ffff) as usize]);
+                last = k;
             }
             face_edges[h / 3][h % 3] = edges.len() - 1;
         }
@@ -260,14 +275,13 @@ impl Topology {
                 .flat_map(|(e, &[a, b])| [(a, e), (b, e)]),
         );
         let ve_list = vv_pairs;
-        let vv_list: Vec<usize> = (0..nv)
-            .flat_map(|v| {
-                let edges = &edges;
-                ve_list[vv_start[v]..vv_start[v + 1]]
-                    .iter()
-                    .map(move |&e| edges[e][0] + edges[e][1] - v)
-            })
-            .collect();
+        let mut vv_list = vec![0usize; ve_list.len()];
+        for v in 0..nv {
+            for i in vv_start[v]..vv_start[v + 1] {
+                let [a, b] = edges[ve_list[i]];
+                vv_list[i] = a + b - v;
+            }
+        }
 
         // Step 4: components of faces joined by shared edges, numbered by smallest face.
         let mut dsu = Dsu::new(nf);
