@@ -249,6 +249,21 @@ fn dry_run_checks_without_a_port() {
         s.contains("3 bend steps") && s.contains("grbl at 115200 baud"),
         "{s}"
     );
+    assert!(
+        s.contains("3 bends") && s.contains("offline simulation"),
+        "{s}"
+    );
+    // A command the profile's firmware does not accept is named with its line, before any port.
+    std::fs::write(&prog, "G21\nG91\nG28\n").unwrap();
+    let out = bin()
+        .arg("stream")
+        .arg(&prog)
+        .args(["--profile", "grbl", "--dry-run"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line 3"), "{err}");
     // A line GRBL would reject is caught before any port is opened.
     std::fs::write(&prog, format!("G1 X{}\n", "1".repeat(100))).unwrap();
     let out = bin()

@@ -123,6 +123,12 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         .collect();
     // The firmware's own parser rules (line length, real-time characters, checksum marks).
     let items = host::job_items(&programs, protocol).exit_code(Exit::Input)?;
+    // The profile's dialect, as the firmware parses it: every command must be one it accepts.
+    for (p, t) in paths.iter().zip(&texts) {
+        wireart::machine::dialect::parse(t, &profile)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))
+            .exit_code(Exit::Input)?;
+    }
 
     let journal_path = match (&args.resume, &args.journal) {
         (Some(j), _) => j.clone(),
@@ -196,6 +202,28 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     }
 
     if args.dry_run {
+        // Run every program on the simulated machine: what it refuses, the firmware would too.
+        let sim_opts = wireart::machine::sim::SimOptions {
+            springback: None,
+            die_radius_mm: None,
+        };
+        for (p, t) in paths.iter().zip(&texts) {
+            let r = wireart::machine::sim::simulate_text(t, &profile, &sim_opts)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))
+                .exit_code(Exit::Check)?;
+            println!(
+                "{}: {} bends, developed {:.2} mm, {} violations, {} collisions (offline simulation)",
+                p.display(),
+                r.bends.len(),
+                r.developed_length_mm,
+                r.violations.len(),
+                r.collisions.len()
+            );
+            if let Some(v) = r.violations.first() {
+                return Err(anyhow::anyhow!("{}: {}", p.display(), v.message))
+                    .exit_code(Exit::Check);
+            }
+        }
         println!(
             "dry run: {} program(s), {} lines ({} to send), {} bend steps; protocol {protocol} at {baud} baud; journal {}",
             programs.len(),
