@@ -31,6 +31,23 @@ fn models(bench: &Bench) -> Vec<std::path::PathBuf> {
     files
 }
 
+/// CPU time of this process in milliseconds (Linux `/proc/self/stat`, user + system, at
+/// 100 ticks per second), reported next to wall time on a shared machine.
+fn cpu_ms() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit(')').next().unwrap_or("");
+    // Numeric fields after the command and state: ppid first, utime 11th, stime 12th.
+    let f: Vec<f64> = after
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    if f.len() > 12 {
+        (f[10] + f[11]) * 10.0
+    } else {
+        f64::NAN
+    }
+}
+
 /// Run the section.
 pub fn run(bench: &mut Bench) {
     let files = models(bench);
@@ -63,6 +80,7 @@ pub fn run(bench: &mut Bench) {
                     "patches",
                     &format!("fit sphere24 1500 it 4096 pts ({name})"),
                     || {
+                        let c0 = cpu_ms();
                         let (_, r) = optim::fit(
                             &t,
                             &mut target,
@@ -72,6 +90,7 @@ pub fn run(bench: &mut Bench) {
                             &NoProgress,
                         );
                         let mut m = Map::new();
+                        m.insert("cpu_ms".into(), json!((cpu_ms() - c0).round()));
                         m.insert("chamfer".into(), json!((r.chamfer * 1e6).round() / 1e6));
                         m
                     },
@@ -98,6 +117,7 @@ pub fn run(bench: &mut Bench) {
             }
         };
         let t = Instant::now();
+        let c0 = cpu_ms();
         let net = match generate(&mesh, &PatchesOptions::default(), &NoProgress) {
             Ok(n) => n,
             Err(e) => {
@@ -106,8 +126,10 @@ pub fn run(bench: &mut Bench) {
             }
         };
         let ms = t.elapsed().as_secs_f64() * 1e3;
+        let cpu = (cpu_ms() - c0).round();
         let _ = net.write(&out_dir.join(name.replace(".obj", ".json")), true);
         let mut extra = Map::new();
+        extra.insert("cpu_ms".into(), json!(cpu));
         extra.insert("template".into(), net.meta["template"].clone());
         extra.insert("kept_curves".into(), net.meta["kept_curves"].clone());
         if let Ok(r) = evaluate(&mesh, &net, &name, &EvalOptions::default()) {

@@ -5,8 +5,10 @@
 //!
 //! 1. [`input`]: keep the parts above a size threshold, normalise them to [−1, 1]³ and take
 //!    area-uniform samples with outward normals (4,096 by default).
-//! 2. [`template`]: per part, `sphere24` (genus 0) or `torus24` (genus ≥ 1) unless one is
-//!    given, placed on the part's bounding box; parts' templates are concatenated.
+//! 2. [`template`]: per part, `torus24` for genus 1 and `sphere24` otherwise (a higher genus
+//!    has no 24-patch template here; the wires' filled outline is what is scored, and a
+//!    sphere follows a many-holed outline at least as well), unless one is given; placed on
+//!    the part's bounding box; parts' templates are concatenated.
 //! 3. [`coons`]: Eq. 1 and its partials as fixed linear maps of the control points.
 //! 4. [`energy`]: Eq. 5–16 with exact gradients; [`saliency`]: per-point stage weights.
 //! 5. [`optim`]: coarse-to-fine Adam fit (Algorithm 1).
@@ -33,7 +35,7 @@ use template::Template;
 /// Which template to fit.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TemplateChoice {
-    /// `sphere24` for genus-0 parts, `torus24` for the others.
+    /// `torus24` for genus-1 parts, `sphere24` for the others.
     Auto,
     /// `sphere24` for every part.
     Sphere24,
@@ -134,7 +136,7 @@ fn part_template(choice: &TemplateChoice, genus: i64, lo: Point3, hi: Point3) ->
     match choice {
         TemplateChoice::Sphere24 => place(Template::sphere24(), center, half),
         TemplateChoice::Torus24 => torus(half),
-        TemplateChoice::Auto if genus >= 1 => torus(half),
+        TemplateChoice::Auto if genus == 1 => torus(half),
         TemplateChoice::Auto => place(Template::sphere24(), center, half),
         TemplateChoice::Quads(q) => {
             // Map the quad mesh's own box onto the part's box.
