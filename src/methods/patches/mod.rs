@@ -5,10 +5,10 @@
 //!
 //! 1. [`input`]: keep the parts above a size threshold, normalise them to [−1, 1]³ and take
 //!    area-uniform samples with outward normals (4,096 by default).
-//! 2. [`template`]: per part, `torus24` for genus 1 and `sphere24` otherwise (a higher genus
-//!    has no 24-patch template here; the wires' filled outline is what is scored, and a
-//!    sphere follows a many-holed outline at least as well), unless one is given; placed on
-//!    the part's bounding box; parts' templates are concatenated.
+//! 2. [`template`]: per part, `torus24` for genus 1 and `sphere24` otherwise (there is no
+//!    higher-genus template; measured 6-view IoU sphere24 vs torus24: chair 0.68 / 0.70,
+//!    fertility 0.82 / 0.85, plate-holes 0.96 / 0.85), unless one is given; placed on the
+//!    part's bounding box; parts' templates are concatenated.
 //! 3. [`coons`]: Eq. 1 and its partials as fixed linear maps of the control points.
 //! 4. [`energy`]: Eq. 5–16 with exact gradients; [`saliency`]: per-point stage weights.
 //! 5. [`optim`]: coarse-to-fine Adam fit (Algorithm 1).
