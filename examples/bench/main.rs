@@ -3,9 +3,12 @@
 //! Times every stage and prints one table per section; writes all rows as JSON to
 //! `target/bench.json` (or `--json FILE`). Speed is measured here, never asserted in tests.
 
+mod edges;
 mod mesh;
+mod patches;
 mod paths;
 mod sheet;
+mod stream;
 mod table;
 
 use std::path::PathBuf;
@@ -32,11 +35,20 @@ fn main() {
     if bench.wants("mesh") {
         mesh::run(&mut bench);
     }
+    if bench.wants("edges") {
+        edges::run(&mut bench);
+    }
     if bench.wants("paths") {
         paths::run(&mut bench);
     }
+    if bench.wants("patches") {
+        patches::run(&mut bench);
+    }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
+    }
+    if bench.wants("stream") {
+        stream::run(&mut bench);
     }
     let _ = &mut bench;
     bench.print();
