@@ -19,6 +19,50 @@ pub enum ComposerArg {
     Milp,
 }
 
+/// Options of the paths stage, shared by `wireart paths` and `wireart make`.
+#[derive(clap::Args, Debug, Clone)]
+#[command(next_help_heading = "Paths")]
+pub struct PathsStageArgs {
+    /// Composer.
+    #[arg(long, value_enum, default_value_t = ComposerArg::Euler)]
+    pub composer: ComposerArg,
+    /// Split wires longer than this: model units (`250`) or millimetres (`300mm`, scaled with
+    /// `--size`). Cuts at a junction when possible, else at a point.
+    #[arg(long, value_name = "LENGTH")]
+    pub max_length: Option<String>,
+    /// MILP time limit in seconds.
+    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    pub time_limit: f64,
+    /// MILP: solve the paper's model only, without the extra valid inequalities.
+    #[arg(long)]
+    pub milp_no_cuts: bool,
+}
+
+impl PathsStageArgs {
+    /// The stage options for `net`, with `size_mm` the scale of `--max-length ...mm`.
+    pub fn options(&self, net: &WireNetwork, size_mm: f64) -> anyhow::Result<PathOptions> {
+        let max_length = match &self.max_length {
+            Some(s) => Some(
+                s.parse::<Length>()
+                    .map_err(|e| anyhow::anyhow!("--max-length: {e}"))
+                    .exit_code(Exit::Input)?
+                    .to_units(net, size_mm),
+            ),
+            None => None,
+        };
+        Ok(PathOptions {
+            composer: match self.composer {
+                ComposerArg::Euler => Composer::Euler,
+                ComposerArg::Milp => Composer::Milp,
+            },
+            max_length,
+            time_limit_s: self.time_limit,
+            milp_cuts: !self.milp_no_cuts,
+            ..PathOptions::default()
+        })
+    }
+}
+
 /// Arguments of `wireart paths`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -27,26 +71,15 @@ pub struct Args {
     /// Output paths: `.obj` (one polyline per wire) or `.json`.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Composer.
-    #[arg(long, value_enum, default_value_t = ComposerArg::Euler)]
-    pub composer: ComposerArg,
-    /// Split wires longer than this: model units (`250`) or millimetres (`300mm`, scaled with
-    /// `--size`). Cuts at a junction when possible, else at a point.
-    #[arg(long, value_name = "LENGTH")]
-    pub max_length: Option<String>,
     /// Size of the model's largest bounding-box side in mm (the scale `plan` uses), for
     /// `--max-length ...mm`.
     #[arg(long, value_name = "MM", default_value_t = 150.0)]
     pub size: f64,
-    /// MILP time limit in seconds.
-    #[arg(long, value_name = "S", default_value_t = 30.0)]
-    pub time_limit: f64,
-    /// MILP: solve the paper's model only, without the extra valid inequalities.
-    #[arg(long)]
-    pub milp_no_cuts: bool,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub stage: PathsStageArgs,
 }
 
 /// Run `wireart paths`.
@@ -63,25 +96,8 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             .exit_code(Exit::Input);
     }
     let net = WireNetwork::read(&args.network).exit_code(Exit::Input)?;
-    let max_length = match &args.max_length {
-        Some(s) => Some(
-            s.parse::<Length>()
-                .map_err(|e| anyhow::anyhow!("--max-length: {e}"))
-                .exit_code(Exit::Input)?
-                .to_units(&net, args.size),
-        ),
-        None => None,
-    };
-    let opts = PathOptions {
-        composer: match args.composer {
-            ComposerArg::Euler => Composer::Euler,
-            ComposerArg::Milp => Composer::Milp,
-        },
-        max_length,
-        time_limit_s: args.time_limit,
-        milp_cuts: !args.milp_no_cuts,
-        ..PathOptions::default()
-    };
+    let opts = args.stage.options(&net, args.size)?;
+    let max_length = opts.max_length;
     let t0 = std::time::Instant::now();
     let ps = match paths::decompose(&net, &opts) {
         Ok(ps) => ps,
@@ -117,7 +133,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     if hit {
         eprintln!(
             "wireart: milp: time limit hit ({} s); the solver's best solution is used and may not be minimal",
-            args.time_limit
+            args.stage.time_limit
         );
     }
     if args.json {
