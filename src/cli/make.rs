@@ -135,9 +135,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
 
     // Generate the wire network.
     let network: WireNetwork = match args.method {
-        Method::Edges => {
-            super::generate_edges::generate(&mesh, &args.edges, &model_name, &bar)?.0
-        }
+        Method::Edges => super::generate_edges::generate(&mesh, &args.edges, &model_name, &bar)?.0,
         Method::Patches => super::generate_patches::generate(&mesh, &args.patches, &bar)?,
     };
     timer.lap("generate");
@@ -259,7 +257,11 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         .wires
         .iter()
         .enumerate()
-        .flat_map(|(i, w)| w.warnings.iter().map(move |m| format!("wire {}: {m}", i + 1)))
+        .flat_map(|(i, w)| {
+            w.warnings
+                .iter()
+                .map(move |m| format!("wire {}: {m}", i + 1))
+        })
         .collect();
     let report = json!({
         "version": 1,
@@ -290,7 +292,10 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     let dest = out.commit().exit_code(Exit::Output)?;
 
     if !ctx.quiet {
-        println!("model      {model_name} ({} triangles)", mesh.triangles.len());
+        println!(
+            "model      {model_name} ({} triangles)",
+            mesh.triangles.len()
+        );
         println!(
             "method     {}, profile {}, size {} mm",
             report["method"].as_str().unwrap_or(""),

@@ -8,6 +8,34 @@ use wireart::bend::{plan, PlanError, PlanOptions};
 use wireart::machine::profile::Profile;
 use wireart::paths::PathSet;
 
+/// Options of the plan stage, shared by `wireart plan` and `wireart make`.
+#[derive(clap::Args, Debug, Clone)]
+#[command(next_help_heading = "Plan")]
+pub struct PlanStageArgs {
+    /// Corner spacing along smooth curves, mm (default: from the profile).
+    #[arg(long, value_name = "MM")]
+    pub pitch: Option<f64>,
+    /// Largest allowed distance between the bent wire and the path, mm.
+    #[arg(long, value_name = "MM", default_value_t = 0.5)]
+    pub tolerance: f64,
+    /// Write the plan even when a wire breaks the machine's limits (they become warnings).
+    #[arg(long)]
+    pub allow_violations: bool,
+}
+
+impl PlanStageArgs {
+    /// The stage options, with the model's largest side scaled to `size_mm`.
+    pub fn options(&self, size_mm: f64) -> PlanOptions {
+        PlanOptions {
+            size_mm,
+            pitch_mm: self.pitch,
+            tolerance_mm: self.tolerance,
+            allow_violations: self.allow_violations,
+            ..PlanOptions::default()
+        }
+    }
+}
+
 /// Arguments of `wireart plan`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -19,18 +47,11 @@ pub struct Args {
     /// Scale the model so its largest bounding-box side is this many mm.
     #[arg(long, value_name = "MM", default_value_t = 150.0)]
     pub size: f64,
-    /// Corner spacing along smooth curves, mm (default: from the profile).
-    #[arg(long, value_name = "MM")]
-    pub pitch: Option<f64>,
-    /// Largest allowed distance between the bent wire and the path, mm.
-    #[arg(long, value_name = "MM", default_value_t = 0.5)]
-    pub tolerance: f64,
-    /// Write the plan even when a wire breaks the machine's limits (they become warnings).
-    #[arg(long)]
-    pub allow_violations: bool,
     /// The plan file to write.
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
+    #[command(flatten)]
+    pub stage: PlanStageArgs,
 }
 
 /// Run `wireart plan`.
@@ -38,13 +59,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
     let limits = profile.limits();
     let paths = PathSet::read(&args.paths).exit_code(Exit::Input)?;
-    let opts = PlanOptions {
-        size_mm: args.size,
-        pitch_mm: args.pitch,
-        tolerance_mm: args.tolerance,
-        allow_violations: args.allow_violations,
-        ..PlanOptions::default()
-    };
+    let opts = args.stage.options(args.size);
     let source = args.paths.display().to_string();
     let result = plan(&paths, &opts, &limits);
     let bend_plan = match result {
@@ -66,6 +81,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         })?;
     if !ctx.quiet {
         let pitch = args
+            .stage
             .pitch
             .unwrap_or_else(|| PlanOptions::default_pitch(&limits));
         println!(
@@ -75,7 +91,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             profile.name(),
             args.size,
             pitch,
-            args.tolerance
+            args.stage.tolerance
         );
         println!(
             "{:>5} {:>6} {:>14} {:>10} {:>13} {:>8}",
