@@ -34,6 +34,22 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     }
 }
 
+/// A temporary-file builder whose files and directories get the modes `File::create` and
+/// `create_dir` would give them (0666 and 0777 less the umask), not a temporary file's private
+/// 0600 / 0700: outputs are ordinary files for the user's other tools.
+fn builder(mode: u32) -> tempfile::Builder<'static, 'static> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(".wireart-");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(mode));
+    }
+    #[cfg(not(unix))]
+    let _ = mode;
+    b
+}
+
 /// Write `bytes` to `path` atomically (temporary file, then rename).
 ///
 /// Fails with [`OutputError::Exists`] when `path` exists and `force` is false.
@@ -47,8 +63,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8], force: bool) -> Result<(), Output
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".wireart-")
+    let mut tmp = builder(0o666)
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(io_err(path))?;
@@ -84,10 +99,7 @@ impl OutputDir {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
-        let tmp = tempfile::Builder::new()
-            .prefix(".wireart-")
-            .tempdir_in(parent)
-            .map_err(io_err(path))?;
+        let tmp = builder(0o777).tempdir_in(parent).map_err(io_err(path))?;
         Ok(OutputDir {
             final_path: path.to_path_buf(),
             tmp: Some(tmp),
@@ -156,6 +168,16 @@ mod tests {
         assert_eq!(fs::read(&p).unwrap(), b"two");
         // No temporary files are left behind.
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+        // The file gets the mode `File::create` would give it, not a temporary file's 0600.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let plain = dir.path().join("plain.txt");
+            fs::write(&plain, b"x").unwrap();
+            let want = fs::metadata(&plain).unwrap().permissions().mode() & 0o777;
+            let got = fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+            assert_eq!(got, want);
+        }
     }
 
     #[test]
