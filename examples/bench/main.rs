@@ -5,6 +5,7 @@
 
 mod bend;
 mod edges;
+mod machine;
 mod mesh;
 mod patches;
 mod paths;
@@ -47,6 +48,9 @@ fn main() {
     }
     if bench.wants("patches") {
         patches::run(&mut bench);
+    }
+    if bench.wants("machine") {
+        machine::run(&mut bench);
     }
     if bench.wants("sheet") {
         sheet::run(&mut bench);
