@@ -12,22 +12,6 @@ use std::time::Instant;
 use wireart::methods::edges::{self, critical, merge, prep, topo::EdgeTopo, EdgesOptions};
 use wireart::progress::NoProgress;
 
-fn model_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
-    let mut files: Vec<_> = match std::fs::read_dir(dir) {
-        Ok(d) => d
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.extension()
-                    .and_then(|e| e.to_str())
-                    .is_some_and(|e| e.eq_ignore_ascii_case("obj") || e.eq_ignore_ascii_case("stl"))
-            })
-            .collect(),
-        Err(_) => Vec::new(),
-    };
-    files.sort();
-    files
-}
-
 /// Run the section.
 pub fn run(bench: &mut Bench) {
     // Region merging on a 10k-triangle mesh.
@@ -60,7 +44,7 @@ pub fn run(bench: &mut Bench) {
         }
     }
     // Input -> network on every model.
-    for path in model_files(&bench.model_dir) {
+    for path in bench.model_files() {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let Ok(loaded) = wireart::mesh::load(&path) else {
             eprintln!("edges: cannot load {name}");

@@ -9,12 +9,13 @@ mod machine;
 mod mesh;
 mod patches;
 mod paths;
+mod pipeline;
 mod sheet;
 mod stream;
 mod table;
 
 use std::path::PathBuf;
-use table::{Bench, Row};
+use table::Bench;
 
 fn main() {
     let mut model_dir = PathBuf::from("examples/models");
@@ -33,7 +34,6 @@ fn main() {
         }
     }
     let mut bench = Bench::new(model_dir, only);
-    // Sections are added here as stages land; each pushes rows through `bench.run`.
     if bench.wants("bend") {
         bend::run(&mut bench);
     }
@@ -58,8 +58,9 @@ fn main() {
     if bench.wants("stream") {
         stream::run(&mut bench);
     }
-    let _ = &mut bench;
+    if bench.wants("pipeline") {
+        pipeline::run(&mut bench);
+    }
     bench.print();
     bench.write_json(&json);
-    let _ = Row::default;
 }

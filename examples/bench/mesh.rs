@@ -8,21 +8,7 @@ use wireart::mesh::{load, sample_surface, Topology};
 /// Time `mesh::load`, `Topology::new` and `sample_surface` (100,000 points) on every
 /// .obj/.stl in `bench.model_dir` (best of 5 runs each).
 pub fn run(bench: &mut Bench) {
-    let mut files: Vec<_> = match std::fs::read_dir(&bench.model_dir) {
-        Ok(d) => d
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.extension()
-                    .and_then(|e| e.to_str())
-                    .is_some_and(|e| e.eq_ignore_ascii_case("obj") || e.eq_ignore_ascii_case("stl"))
-            })
-            .collect(),
-        Err(e) => {
-            eprintln!("mesh: cannot read {}: {e}", bench.model_dir.display());
-            return;
-        }
-    };
-    files.sort();
+    let files = bench.model_files();
     for path in files {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let mut load_ms = f64::INFINITY;

@@ -12,25 +12,6 @@ use wireart::methods::patches::{
 };
 use wireart::progress::NoProgress;
 
-fn models(bench: &Bench) -> Vec<std::path::PathBuf> {
-    let mut files: Vec<_> = match std::fs::read_dir(&bench.model_dir) {
-        Ok(d) => d
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.extension()
-                    .and_then(|e| e.to_str())
-                    .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
-            })
-            .collect(),
-        Err(e) => {
-            eprintln!("patches: cannot read {}: {e}", bench.model_dir.display());
-            Vec::new()
-        }
-    };
-    files.sort();
-    files
-}
-
 /// CPU time of this process in milliseconds (Linux `/proc/self/stat`, user + system, at
 /// 100 ticks per second), reported next to wall time on a shared machine.
 fn cpu_ms() -> f64 {
@@ -50,7 +31,7 @@ fn cpu_ms() -> f64 {
 
 /// Run the section.
 pub fn run(bench: &mut Bench) {
-    let files = models(bench);
+    let files = bench.model_files();
     let only: Option<String> = std::env::var("PATCHES_MODELS").ok();
     // 1. The fit alone on the first model (spot when present).
     if let Some(path) = files

@@ -20,7 +20,6 @@ pub struct Row {
 /// Collects rows; `only` restricts which sections run.
 pub struct Bench {
     /// Directory of models to run on.
-    #[allow(dead_code)]
     pub model_dir: PathBuf,
     only: Option<String>,
     rows: Vec<Row>,
@@ -35,14 +34,33 @@ impl Bench {
         }
     }
 
+    /// The .obj and .stl files of the model directory, sorted by name (empty, with a message,
+    /// when the directory cannot be read).
+    pub fn model_files(&self) -> Vec<PathBuf> {
+        let mut files: Vec<PathBuf> = match std::fs::read_dir(&self.model_dir) {
+            Ok(d) => d
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                        e.eq_ignore_ascii_case("obj") || e.eq_ignore_ascii_case("stl")
+                    })
+                })
+                .collect(),
+            Err(e) => {
+                eprintln!("bench: cannot read {}: {e}", self.model_dir.display());
+                Vec::new()
+            }
+        };
+        files.sort();
+        files
+    }
+
     /// True when `section` should run.
-    #[allow(dead_code)]
     pub fn wants(&self, section: &str) -> bool {
         self.only.as_deref().is_none_or(|o| o == section)
     }
 
     /// Time `f` once and record it; `f` returns the extra figures.
-    #[allow(dead_code)]
     pub fn run<F: FnOnce() -> Map<String, Value>>(&mut self, section: &str, case: &str, f: F) {
         let t = Instant::now();
         let extra = f();
@@ -57,7 +75,6 @@ impl Bench {
     }
 
     /// Record a row measured elsewhere.
-    #[allow(dead_code)]
     pub fn push(&mut self, row: Row) {
         self.rows.push(row);
     }
