@@ -32,8 +32,11 @@ use std::io::ErrorKind;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// How long the link stays up after the last reply before an injected disconnect.
-const LINGER: Duration = Duration::from_millis(300);
+/// How long the link stays up after the last reply before an injected disconnect. A pty
+/// discards unread data when one end closes, so the host must have read that reply by then:
+/// 2 s leaves room for a host on a loaded machine (at 0.3 s a test failed about 1 run in 3
+/// with 8 builds sharing 2 cores).
+const LINGER: Duration = Duration::from_secs(2);
 
 /// Faults to inject.
 #[derive(Debug, Clone, Default)]
