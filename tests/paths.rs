@@ -239,10 +239,18 @@ fn milp_reports_its_time_limit() {
     );
     let e = stderr(&o);
     match o.status.code() {
-        // The solver stopped with a solution: it says so and the file is written.
+        // The solver stopped with a solution and says so, or (HiGHS is fast) solved the model
+        // within the limit: the file is written, and an unflagged solution is minimal.
         Some(0) => {
-            assert!(e.contains("time limit hit"), "{e}");
-            assert!(dir.path().join("p.json").exists());
+            let text = std::fs::read_to_string(dir.path().join("p.json")).unwrap();
+            let ps: serde_json::Value = serde_json::from_str(&text).unwrap();
+            if !e.contains("time limit hit") {
+                assert_eq!(
+                    ps["paths"].as_array().unwrap().len() as u64,
+                    ps["meta"]["bound"].as_u64().unwrap(),
+                    "solved within the limit without saying so must be minimal: {e}"
+                );
+            }
         }
         // No solution in time: a one-line error, exit 3, no file.
         Some(3) => {
