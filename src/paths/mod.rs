@@ -379,7 +379,7 @@ impl Geometry {
     /// Node of half-edge `h`.
     pub fn node_of(net: &WireNetwork, h: usize) -> usize {
         let c = &net.curves[h / 2];
-        if h % 2 == 0 {
+        if h.is_multiple_of(2) {
             c.a
         } else {
             c.b
