@@ -21,6 +21,17 @@ pub struct Mesh {
 }
 
 impl Mesh {
+    /// A mesh from plain coordinate and index arrays (tests and examples build meshes so).
+    pub fn from_arrays(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {
+        Mesh {
+            vertices: vertices
+                .iter()
+                .map(|p| Point3::new(p[0], p[1], p[2]))
+                .collect(),
+            triangles: triangles.to_vec(),
+        }
+    }
+
     /// Bounding box of the vertices; `None` for an empty mesh.
     pub fn bbox(&self) -> Option<Aabb> {
         Aabb::from_points(&self.vertices)

@@ -139,13 +139,7 @@ mod tests {
     use super::*;
 
     fn mesh(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {
-        Mesh {
-            vertices: vertices
-                .iter()
-                .map(|p| Point3::new(p[0], p[1], p[2]))
-                .collect(),
-            triangles: triangles.to_vec(),
-        }
+        Mesh::from_arrays(vertices, triangles)
     }
 
     /// Two triangles in the plane z = 0 of areas 1 and 3, plus a zero-area one between them.

@@ -743,16 +743,9 @@ impl Topology {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geom::Point3;
 
     fn mesh(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {
-        Mesh {
-            vertices: vertices
-                .iter()
-                .map(|p| Point3::new(p[0], p[1], p[2]))
-                .collect(),
-            triangles: triangles.to_vec(),
-        }
+        Mesh::from_arrays(vertices, triangles)
     }
 
     fn tetrahedron() -> Mesh {
