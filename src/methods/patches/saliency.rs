@@ -1,10 +1,11 @@
 //! Per-point saliency weights for the coarse-to-fine stages (paper §3.3, Algorithm 1).
 //!
 //! **Visual saliency** (stage 2): a target point matters more when it lies on one of the
-//! model's silhouettes. For each of the 6 axis views, the point's pixel in the target's
-//! occupancy image (the silhouette splat of Eq. 11) is tested for lying within one pixel of
-//! the silhouette's boundary, and its normal for being nearly perpendicular to the view
-//! direction; the saliency is the best `1 − |n · d|` over the views where both hold.
+//! model's silhouettes. For each view of the silhouette energy (Eq. 11,
+//! [`super::energy::silhouette::sil_views`]), the point's pixel in the target's occupancy
+//! image is tested for lying within one pixel of the silhouette's boundary, and its normal
+//! for being nearly perpendicular to the view direction; the saliency is the best
+//! `1 − |n · d|` over the views where both hold.
 //!
 //! **Feature saliency** (stage 3) — *substitution*: the paper takes per-point feature
 //! weights from a pretrained APES point-cloud network, which cannot be loaded here. We
@@ -31,8 +32,6 @@ const BINS: usize = 5;
 
 /// Visual saliency in [0, 1] of each target point (see the module documentation).
 pub fn visual(target: &Target, sil: &Silhouettes) -> Vec<f64> {
-    let half = 1.15;
-    let s = RES as f64 / (2.0 * half);
     // Boundary pixels of each view's binary silhouette.
     let boundary: Vec<Vec<bool>> = sil
         .target
@@ -62,13 +61,12 @@ pub fn visual(target: &Target, sil: &Silhouettes) -> Vec<f64> {
         .zip(&target.normals)
         .map(|(p, n)| {
             let mut best: f64 = 0.0;
-            for (k, b) in boundary.iter().enumerate() {
-                let grazing = 1.0 - n[k].abs();
+            for (sv, b) in sil.views.iter().zip(&boundary) {
+                let grazing = 1.0 - n.dot(&sv.view.dir).abs();
                 if grazing < 0.5 {
                     continue;
                 }
-                let (a, c) = ((k + 1) % 3, (k + 2) % 3);
-                let (x, y) = ((p[a] + half) * s - 0.5, (p[c] + half) * s - 0.5);
+                let (x, y) = sv.pixel(p);
                 let (xi, yi) = (x.round() as i64, y.round() as i64);
                 let near = (-1..=1).any(|dy| {
                     (-1..=1).any(|dx| {
@@ -277,13 +275,28 @@ mod tests {
             nrm.push(d);
         }
         let t = Target::new(pts, nrm, 4.0 * std::f64::consts::PI * 0.81);
-        let s = visual(&t, &Silhouettes::new(&t));
+        let sil = Silhouettes::new(&t);
+        let s = visual(&t, &sil);
+        let (mut far, mut far_sum, mut near, mut near_sum) = (0, 0.0, 0, 0.0);
         for (p, v) in t.points.iter().zip(&s) {
-            // Far from all three great circles x = 0, y = 0, z = 0: never on a silhouette.
-            if p.x.abs().min(p.y.abs()).min(p.z.abs()) > 0.4 {
-                assert_eq!(*v, 0.0, "{p}");
+            // The saliency is the best grazing 1 − |n · d| over the views, so at most one
+            // minus the distance to the nearest great circle perpendicular to a view.
+            let off = sil
+                .views
+                .iter()
+                .map(|sv| (p.coords.normalize().dot(&sv.view.dir)).abs())
+                .fold(f64::MAX, f64::min);
+            assert!(*v <= 1.0 - off + 1e-9, "{p}: {v} vs off {off}");
+            if off > 0.2 {
+                far += 1;
+                far_sum += v;
+            } else if off < 0.03 {
+                near += 1;
+                near_sum += v;
             }
         }
+        assert!(far > 100 && near > 100, "{far} {near}");
+        assert!(far_sum / (far as f64) < near_sum / (near as f64) - 0.1);
         let equator: Vec<f64> = t
             .points
             .iter()

@@ -1,23 +1,25 @@
 //! Silhouette alignment (paper Eq. 11–12) through a differentiable Gaussian splat.
 //!
-//! Eq. 11: each surface sample `S_i` with area weight `a_i` is splatted into the orthographic
-//! views along ±x, ±y, ±z with a Gaussian of σ pixels (normalised to unit mass), giving a
-//! coverage density `D(p) = Σ_i a_i G_σ(p − π(S_i)) / A_px` (layers of surface over pixel
-//! `p`), mapped to a soft occupancy `O(p) = 1 − exp(−κ D(p))`. The target image is the same
-//! splat of the target points, each carrying `area / N`, so both are blurred alike.
-//! Eq. 12: `E_sil = (1 / 6R²) Σ_views Σ_p (O(p) − O*(p))²`.
+//! Eq. 11: each surface sample `S_i` with area weight `a_i` is splatted into orthographic
+//! views with a Gaussian of σ pixels (normalised to unit mass), giving a coverage density
+//! `D(p) = Σ_i a_i G_σ(p − π(S_i)) / A_px` (layers of surface over pixel `p`), mapped to a
+//! soft occupancy `O(p) = 1 − exp(−κ D(p))`. The target image is the same splat of the
+//! target points, each carrying `area / N`, so both are blurred alike.
+//! Eq. 12: `E_sil = (1 / V R²) Σ_views Σ_p (O(p) − O*(p))²`.
 //!
-//! Opposite orthographic views see mirrored copies of the same silhouette, so the three axis
-//! projections are rendered and each counts twice in Eq. 12.
+//! Views ([`sil_views`]): an orthographic silhouette seen along `d` is the mirror image of
+//! the one seen along `−d`, so the paper's 6 axis views hold only 3 distinct silhouettes.
+//! We use 7 distinct directions instead: the 3 axes and the 4 cube diagonals (a near-uniform
+//! cover of the projective plane of directions). Each view's frame is fitted to the target's
+//! projection (5 % margin).
 
 use super::Target;
-use crate::geom::{Point3, Vec3};
+use crate::eval::raster::{Frame, View};
+use crate::geom::Point3;
 use crate::methods::patches::coons::{Surface, SurfaceGrad};
 
 /// Image resolution (pixels per side).
 pub const RES: usize = 64;
-/// Half-width of the viewed square in normalised units.
-const HALF: f64 = 1.15;
 /// Gaussian σ in pixels.
 const SIGMA: f64 = 1.0;
 /// Splat radius in pixels.
@@ -25,47 +27,83 @@ const RAD: i64 = 3;
 /// Occupancy gain κ.
 const KAPPA: f64 = 1.5;
 
-/// The target's three view images (soft occupancies).
+/// The 7 distinct view directions of Eq. 11: the 3 axes and the 4 cube diagonals.
+pub fn sil_views() -> Vec<View> {
+    let e = 35.264_389_682_754_654; // atan(1/√2): the elevation of a cube diagonal
+    vec![
+        View::new(0.0, 0.0),
+        View::new(90.0, 0.0),
+        View::new(0.0, 90.0),
+        View::new(45.0, e),
+        View::new(135.0, e),
+        View::new(225.0, e),
+        View::new(315.0, e),
+    ]
+}
+
+/// One view of the splat: direction and pixel frame.
+#[derive(Debug, Clone, Copy)]
+pub struct SilView {
+    /// Orthographic view.
+    pub view: View,
+    /// Pixel frame (fitted to the target).
+    pub frame: Frame,
+}
+
+impl SilView {
+    /// Pixel coordinates of `p`, pixel centres at integers.
+    pub fn pixel(&self, p: &Point3) -> (f64, f64) {
+        let (x, y) = self.frame.pixel(&self.view, p);
+        (x - 0.5, y - 0.5)
+    }
+
+    /// Pixel area in normalised units².
+    fn pixel_area(&self) -> f64 {
+        1.0 / (self.frame.scale * self.frame.scale)
+    }
+}
+
+/// The target's view images (soft occupancies).
 pub struct Silhouettes {
-    /// Occupancy per view (drop axis 0, 1, 2), row-major `RES × RES`.
-    pub target: [Vec<f64>; 3],
-}
-
-/// Pixel coordinates of `p` in the view along axis `k`.
-fn project(p: &Point3, k: usize) -> (f64, f64) {
-    let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-    let s = RES as f64 / (2.0 * HALF);
-    ((p[a] + HALF) * s - 0.5, (p[b] + HALF) * s - 0.5)
-}
-
-/// Pixel area in normalised units².
-fn pixel_area() -> f64 {
-    let px = 2.0 * HALF / RES as f64;
-    px * px
+    /// The views.
+    pub views: Vec<SilView>,
+    /// Occupancy per view, row-major `RES × RES`.
+    pub target: Vec<Vec<f64>>,
 }
 
 /// 1D Gaussian weights and their derivatives (w.r.t. the centre) for the pixels around `c`.
+///
+/// With `d_k = c0 + k − c` the weights `exp(−d_k² / 2σ²)` follow the recurrence
+/// `e_{k+1} = e_k · r_k`, `r_k = exp(−(2 d_k + 1) / 2σ²)`, `r_{k+1} = r_k · exp(−1/σ²)`:
+/// two exponentials per kernel instead of seven.
 fn kernel(c: f64) -> (i64, [f64; 7], [f64; 7]) {
     let c0 = c.round() as i64 - RAD;
     let mut w = [0.0; 7];
     let mut dw = [0.0; 7];
     let norm = 1.0 / ((2.0 * std::f64::consts::PI).sqrt() * SIGMA);
+    let inv2s2 = 1.0 / (2.0 * SIGMA * SIGMA);
+    let step = (-2.0 * inv2s2).exp();
+    let d0 = c0 as f64 - c;
+    let mut e = norm * (-d0 * d0 * inv2s2).exp();
+    let mut r = (-(2.0 * d0 + 1.0) * inv2s2).exp();
     for k in 0..7 {
-        let d = (c0 + k as i64) as f64 - c;
-        w[k] = norm * (-d * d / (2.0 * SIGMA * SIGMA)).exp();
-        dw[k] = w[k] * d / (SIGMA * SIGMA);
+        let d = d0 + k as f64;
+        w[k] = e;
+        dw[k] = e * d / (SIGMA * SIGMA);
+        e *= r;
+        r *= step;
     }
     (c0, w, dw)
 }
 
-/// Splat weighted points into the density images of the three views.
-fn density(points: &[Point3], weights: &dyn Fn(usize) -> f64) -> [Vec<f64>; 3] {
-    let mut img: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; RES * RES]);
-    let inv_px = 1.0 / pixel_area();
-    for (i, p) in points.iter().enumerate() {
-        let a = weights(i) * inv_px;
-        for (k, im) in img.iter_mut().enumerate() {
-            let (x, y) = project(p, k);
+/// Splat weighted points into the density images of the views.
+fn density(views: &[SilView], points: &[Point3], weights: &dyn Fn(usize) -> f64) -> Vec<Vec<f64>> {
+    let mut img: Vec<Vec<f64>> = views.iter().map(|_| vec![0.0; RES * RES]).collect();
+    for (sv, im) in views.iter().zip(img.iter_mut()) {
+        let inv_px = 1.0 / sv.pixel_area();
+        for (i, p) in points.iter().enumerate() {
+            let a = weights(i) * inv_px;
+            let (x, y) = sv.pixel(p);
             let (x0, wx, _) = kernel(x);
             let (y0, wy, _) = kernel(y);
             for (dy, wyv) in wy.iter().enumerate() {
@@ -87,23 +125,39 @@ fn density(points: &[Point3], weights: &dyn Fn(usize) -> f64) -> [Vec<f64>; 3] {
 }
 
 impl Silhouettes {
-    /// The target images.
+    /// The target images in the views of [`sil_views`].
     pub fn new(target: &Target) -> Silhouettes {
+        Silhouettes::with_views(target, &sil_views())
+    }
+
+    /// The target images in `views`, each framed on the target's projection.
+    pub fn with_views(target: &Target, views: &[View]) -> Silhouettes {
+        let views: Vec<SilView> = views
+            .iter()
+            .map(|&view| SilView {
+                view,
+                frame: Frame::fit(&view, &target.points, RES),
+            })
+            .collect();
         let w = target.area / target.points.len().max(1) as f64;
-        let d = density(&target.points, &|_| w);
+        let d = density(&views, &target.points, &|_| w);
         Silhouettes {
-            target: d.map(|v| v.into_iter().map(|x| 1.0 - (-KAPPA * x).exp()).collect()),
+            views,
+            target: d
+                .into_iter()
+                .map(|v| v.into_iter().map(|x| 1.0 - (-KAPPA * x).exp()).collect())
+                .collect(),
         }
     }
 
     /// Value of Eq. 12; adds `weight × ∂E/∂(S, a)` to `g`.
     pub fn energy(&self, surf: &Surface, weight: f64, g: &mut SurfaceGrad) -> f64 {
-        let d = density(&surf.pos, &|i| surf.area[i]);
-        // Eq. 12 and ∂E/∂D per pixel (6 views = 3 rendered, each counted twice).
-        let norm = 2.0 / (6.0 * (RES * RES) as f64);
+        let d = density(&self.views, &surf.pos, &|i| surf.area[i]);
+        // Eq. 12 and ∂E/∂D per pixel.
+        let norm = 1.0 / (self.views.len() * RES * RES) as f64;
         let mut e = 0.0;
-        let mut g_d: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; RES * RES]);
-        for k in 0..3 {
+        let mut g_d: Vec<Vec<f64>> = self.views.iter().map(|_| vec![0.0; RES * RES]).collect();
+        for k in 0..self.views.len() {
             for p in 0..RES * RES {
                 let o = 1.0 - (-KAPPA * d[k][p]).exp();
                 let r = o - self.target[k][p];
@@ -111,15 +165,14 @@ impl Silhouettes {
                 g_d[k][p] = norm * 2.0 * r * KAPPA * (1.0 - o);
             }
         }
-        // Back through the splat: ∂D/∂q (pixel coordinates) and ∂D/∂a.
-        let inv_px = 1.0 / pixel_area();
-        let s = RES as f64 / (2.0 * HALF);
-        for (i, p) in surf.pos.iter().enumerate() {
-            let a = surf.area[i] * inv_px;
-            let mut gp = Vec3::zeros();
-            let mut ga = 0.0;
-            for (k, gdk) in g_d.iter().enumerate() {
-                let (x, y) = project(p, k);
+        // Back through the splat: ∂D/∂q (pixel coordinates; ∂q/∂S = scale · (right, up))
+        // and ∂D/∂a.
+        for (sv, gdk) in self.views.iter().zip(&g_d) {
+            let inv_px = 1.0 / sv.pixel_area();
+            let s = sv.frame.scale;
+            for (i, p) in surf.pos.iter().enumerate() {
+                let a = surf.area[i] * inv_px;
+                let (x, y) = sv.pixel(p);
                 let (x0, wx, dwx) = kernel(x);
                 let (y0, wy, dwy) = kernel(y);
                 let (mut gx, mut gy, mut gw) = (0.0, 0.0, 0.0);
@@ -128,24 +181,21 @@ impl Silhouettes {
                     if py < 0 || py >= RES as i64 {
                         continue;
                     }
+                    let row = py as usize * RES;
                     for dx in 0..7 {
                         let px = x0 + dx as i64;
                         if px < 0 || px >= RES as i64 {
                             continue;
                         }
-                        let gd = gdk[py as usize * RES + px as usize];
+                        let gd = gdk[row + px as usize];
                         gw += gd * wx[dx] * wy[dy];
                         gx += gd * dwx[dx] * wy[dy];
                         gy += gd * wx[dx] * dwy[dy];
                     }
                 }
-                let (ax, ay) = ((k + 1) % 3, (k + 2) % 3);
-                gp[ax] += gx * a * s;
-                gp[ay] += gy * a * s;
-                ga += gw * inv_px;
+                g.pos[i] += (sv.view.right * gx + sv.view.up * gy) * (a * s * weight);
+                g.area[i] += gw * inv_px * weight;
             }
-            g.pos[i] += gp * weight;
-            g.area[i] += ga * weight;
         }
         e
     }
