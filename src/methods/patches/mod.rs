@@ -10,7 +10,8 @@
 //!    fertility 0.82 / 0.85, plate-holes 0.96 / 0.85), unless one is given; placed on the
 //!    part's bounding box; parts' templates are concatenated.
 //! 3. [`coons`]: Eq. 1 and its partials as fixed linear maps of the control points.
-//! 4. [`energy`]: Eq. 5–16 with exact gradients; [`saliency`]: per-point stage weights.
+//! 4. [`energy`]: Eq. 5–16 with exact gradients, plus a wire-outline term of ours
+//!    ([`energy::outline`]); [`saliency`]: per-point stage weights.
 //! 5. [`optim`]: coarse-to-fine Adam fit (Algorithm 1).
 //! 6. [`trim`]: greedy, connected wire trimming against 9 silhouettes (§3.4).
 //! 7. Output: nodes are patch corners, curves the kept boundary curves sampled densely, in

@@ -7,7 +7,10 @@
 //!    shape, regularised by flatness (Eq. 14), G1 smoothness (Eq. 16) and symmetry (Eq. 15,
 //!    when a mirror plane is detected).
 //! 2. **Visual weighting** (second third): target points on the model's silhouettes weigh
-//!    more ([`super::saliency::visual`]); concavity enhancement (Eq. 10) is switched on.
+//!    more ([`super::saliency::visual`]); concavity enhancement (Eq. 10) is switched on, and
+//!    so is our wire-outline term ([`super::energy::outline`]: the target's outline in the
+//!    trimming views pulled onto the nearest projected boundary curve), which makes the
+//!    curves, not only the surface, trace the silhouettes that trimming and `eval` score.
 //! 3. **Feature weighting** (last third): target points with salient geometry weigh more
 //!    ([`super::saliency::feature`], our substitute for the paper's APES network); the
 //!    normal term (Eq. 8–9) is raised to settle the surface onto the features.
@@ -21,7 +24,8 @@ use super::coons::{Basis, SurfaceGrad};
 use super::energy::smooth::Seams;
 use super::energy::symmetry::Plane;
 use super::energy::{
-    chamfer, concavity, flatness, normal, silhouette::Silhouettes, Matches, Target,
+    chamfer, concavity, flatness, normal, outline::Outline, silhouette::Silhouettes, Matches,
+    Target,
 };
 use super::template::Template;
 use crate::geom::{Point3, Vec3};
@@ -44,7 +48,11 @@ pub struct Weights {
     pub symmetry: f64,
     /// G1 smoothness across curves (Eq. 16).
     pub smooth: f64,
+    /// Wire-outline alignment (our addition, [`super::energy::outline`]).
+    pub outline: f64,
 }
+
+const OUTLINE_W: f64 = 0.2;
 
 /// The three stages' weights.
 pub const STAGES: [Weights; 3] = [
@@ -56,6 +64,7 @@ pub const STAGES: [Weights; 3] = [
         flatness: 0.002,
         symmetry: 0.2,
         smooth: 0.002,
+        outline: 0.0,
     },
     Weights {
         chamfer: 1.0,
@@ -65,6 +74,7 @@ pub const STAGES: [Weights; 3] = [
         flatness: 0.001,
         symmetry: 0.2,
         smooth: 0.001,
+        outline: OUTLINE_W,
     },
     Weights {
         chamfer: 1.0,
@@ -74,6 +84,7 @@ pub const STAGES: [Weights; 3] = [
         flatness: 0.001,
         symmetry: 0.1,
         smooth: 0.001,
+        outline: OUTLINE_W,
     },
 ];
 
@@ -121,6 +132,8 @@ pub struct EnergyReport {
     pub symmetry: f64,
     /// Eq. 16.
     pub smooth: f64,
+    /// Wire outline ([`super::energy::outline`]).
+    pub outline: f64,
 }
 
 /// The fixed parts of a fit: samples, seams, target images.
@@ -135,6 +148,8 @@ pub struct Problem<'a> {
     pub silhouettes: Silhouettes,
     /// Mirror plane, if the model is symmetric.
     pub plane: Option<Plane>,
+    /// Target outlines of the trimming views.
+    pub outline: Outline,
 }
 
 impl<'a> Problem<'a> {
@@ -151,6 +166,7 @@ impl<'a> Problem<'a> {
             seams: Seams::new(template),
             silhouettes: Silhouettes::new(target),
             plane,
+            outline: Outline::new(target),
         }
     }
 
@@ -198,13 +214,20 @@ impl<'a> Problem<'a> {
             self.seams.b.backprop(&sb, &gb, grad);
         }
         r.flatness = flatness::energy(x, &self.template.curves, w.flatness, grad);
+        if w.outline > 0.0 {
+            let a = self.outline.assign(x, &self.template.curves);
+            r.outline = self
+                .outline
+                .energy(x, &self.template.curves, &a, w.outline, grad);
+        }
         let total = w.chamfer * r.chamfer
             + w.normal * r.normal
             + w.concavity * r.concavity
             + w.silhouette * r.silhouette
             + w.flatness * r.flatness
             + w.symmetry * r.symmetry
-            + w.smooth * r.smooth;
+            + w.smooth * r.smooth
+            + w.outline * r.outline;
         (total, r)
     }
 }

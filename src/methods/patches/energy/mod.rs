@@ -10,6 +10,7 @@ pub mod chamfer;
 pub mod concavity;
 pub mod flatness;
 pub mod normal;
+pub mod outline;
 pub mod silhouette;
 pub mod smooth;
 pub mod symmetry;

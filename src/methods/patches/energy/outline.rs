@@ -1,0 +1,204 @@
+//! Wire-outline alignment: our addition to the energies of §3.3, serving the trimming score
+//! of §3.4.
+//!
+//! The trimming (and `eval`) score a wire network by the *filled outer contour of its
+//! drawing*, so in every view the target silhouette's outline should be traced by some wire,
+//! not merely by the fitted surface: a surface that fits well can still hide its boundary
+//! curves away from the outline (a torus whose top latitude curve sags by a tube radius loses
+//! a band of the silhouette). This term is a one-sided 2D Chamfer distance from the target's
+//! outline to the projected wires, in the 9 trimming views ([`raster::trim_views`]):
+//!
+//! `E_out = (1/V) Σ_v (1/|Q_v|) Σ_{q ∈ Q_v} ‖q − π_v(w_{j(q)})‖²`,
+//!
+//! where `Q_v` are the boundary pixels (view-plane centres) of the target's splatted
+//! occupancy (Eq. 11, thresholded at ½), `w_j = Σ_k b_k(t_j) P_k` are samples of the
+//! boundary curves (cubic Bézier, Bernstein weights `b_k`), `π_v` the orthographic projection
+//! and `j(q)` the projected wire sample nearest to `q` (held fixed while differentiating, as
+//! for the 3D Chamfer term). Gradient: `∂E/∂w_j = (2 / V|Q_v|) Σ_{q: j(q) = j} (π_v(w_j) − q)`
+//! mapped back by the view's right and up vectors, then to the controls by `b_k(t_j)`.
+
+use super::silhouette::{Silhouettes, RES};
+use super::Target;
+use crate::eval::raster::{self, View};
+use crate::geom::{Point3, Vec3};
+use crate::methods::patches::coons::bernstein;
+
+/// Samples per boundary curve.
+pub const SAMPLES_PER_CURVE: usize = 12;
+
+/// The target outlines of the trimming views.
+pub struct Outline {
+    /// The views.
+    pub views: Vec<View>,
+    /// Outline points of each view, in view-plane coordinates.
+    pub points: Vec<Vec<(f64, f64)>>,
+    /// Bernstein weights of the curve samples.
+    bern: Vec<[f64; 4]>,
+}
+
+/// For every view and outline point, the index `c * SAMPLES_PER_CURVE + s` of the nearest
+/// projected wire sample.
+pub type Assignment = Vec<Vec<usize>>;
+
+impl Outline {
+    /// The outlines of `target` in the trimming views.
+    pub fn new(target: &Target) -> Outline {
+        let views = raster::trim_views();
+        let sil = Silhouettes::with_views(target, &views);
+        let points = sil
+            .views
+            .iter()
+            .zip(&sil.target)
+            .map(|(sv, img)| {
+                let on = |x: i64, y: i64| {
+                    x >= 0
+                        && y >= 0
+                        && x < RES as i64
+                        && y < RES as i64
+                        && img[y as usize * RES + x as usize] > 0.5
+                };
+                let mut q = Vec::new();
+                for y in 0..RES as i64 {
+                    for x in 0..RES as i64 {
+                        if on(x, y)
+                            && !(on(x - 1, y) && on(x + 1, y) && on(x, y - 1) && on(x, y + 1))
+                        {
+                            // Pixel centre (x, y) back to view-plane coordinates.
+                            let f = &sv.frame;
+                            q.push((
+                                (x as f64 + 0.5) / f.scale + f.origin.0,
+                                (y as f64 + 0.5) / f.scale + f.origin.1,
+                            ));
+                        }
+                    }
+                }
+                q
+            })
+            .collect();
+        let bern = (0..SAMPLES_PER_CURVE)
+            .map(|s| bernstein(s as f64 / (SAMPLES_PER_CURVE - 1) as f64))
+            .collect();
+        Outline {
+            views,
+            points,
+            bern,
+        }
+    }
+
+    /// The wire samples of `curves` (4 control indices each) at controls `x`.
+    fn samples(&self, x: &[Point3], curves: &[[usize; 4]]) -> Vec<Point3> {
+        let mut out = Vec::with_capacity(curves.len() * self.bern.len());
+        for c in curves {
+            for b in &self.bern {
+                let mut p = Vec3::zeros();
+                for k in 0..4 {
+                    p += x[c[k]].coords * b[k];
+                }
+                out.push(Point3::from(p));
+            }
+        }
+        out
+    }
+
+    /// The nearest projected wire sample of every outline point.
+    pub fn assign(&self, x: &[Point3], curves: &[[usize; 4]]) -> Assignment {
+        let w = self.samples(x, curves);
+        self.views
+            .iter()
+            .zip(&self.points)
+            .map(|(v, qs)| {
+                let proj: Vec<(f64, f64)> = w.iter().map(|p| v.project(p)).collect();
+                qs.iter()
+                    .map(|q| {
+                        let mut best = (f64::MAX, 0usize);
+                        for (j, p) in proj.iter().enumerate() {
+                            let d = (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2);
+                            if d < best.0 {
+                                best = (d, j);
+                            }
+                        }
+                        best.1
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Value of `E_out` for the assignment `a`; adds `weight × ∂E/∂x` to `grad`.
+    pub fn energy(
+        &self,
+        x: &[Point3],
+        curves: &[[usize; 4]],
+        a: &Assignment,
+        weight: f64,
+        grad: &mut [Vec3],
+    ) -> f64 {
+        let w = self.samples(x, curves);
+        let nv = self.views.len() as f64;
+        let mut gw = vec![Vec3::zeros(); w.len()];
+        let mut e = 0.0;
+        for ((v, qs), av) in self.views.iter().zip(&self.points).zip(a) {
+            if qs.is_empty() {
+                continue;
+            }
+            let k = 1.0 / (nv * qs.len() as f64);
+            for (q, &j) in qs.iter().zip(av) {
+                let p = v.project(&w[j]);
+                let (dx, dy) = (p.0 - q.0, p.1 - q.1);
+                e += k * (dx * dx + dy * dy);
+                gw[j] += (v.right * dx + v.up * dy) * (2.0 * k * weight);
+            }
+        }
+        let n = self.bern.len();
+        for (ci, c) in curves.iter().enumerate() {
+            for (s, b) in self.bern.iter().enumerate() {
+                let g = gw[ci * n + s];
+                for k in 0..4 {
+                    grad[c[k]] += g * b[k];
+                }
+            }
+        }
+        e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testutil;
+    use super::*;
+
+    #[test]
+    fn outline_is_found_and_gradient_matches_differences() {
+        let (t, _, target) = testutil::setup();
+        let o = Outline::new(&target);
+        assert_eq!(o.points.len(), 9);
+        // The ellipsoid (1, 0.7, 0.5) seen from the front (az 0, 15° up): its outline reaches
+        // about ±1 to the sides.
+        let xmax = o.points[0].iter().map(|q| q.0).fold(f64::MIN, f64::max);
+        assert!((xmax - 1.0).abs() < 0.08, "{xmax}");
+        let a = o.assign(&t.controls, &t.curves);
+        let mut grad = vec![Vec3::zeros(); t.controls.len()];
+        let e0 = o.energy(&t.controls, &t.curves, &a, 1.0, &mut grad);
+        assert!(e0 > 0.0 && e0.is_finite());
+        let value = |x: &[Point3]| {
+            let mut g = vec![Vec3::zeros(); x.len()];
+            o.energy(x, &t.curves, &a, 1.0, &mut g)
+        };
+        testutil::check_against_differences(&t.controls, &grad, &value);
+        // Wires on the outline score lower than wires shrunk inside it.
+        let shrunk: Vec<Point3> = t
+            .controls
+            .iter()
+            .map(|p| Point3::from(p.coords * 0.5))
+            .collect();
+        let mut g = vec![Vec3::zeros(); t.controls.len()];
+        let e_shrunk = o.energy(
+            &shrunk,
+            &t.curves,
+            &o.assign(&shrunk, &t.curves),
+            1.0,
+            &mut g,
+        );
+        assert!(e_shrunk > e0, "{e_shrunk} vs {e0}");
+    }
+}
