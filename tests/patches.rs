@@ -46,14 +46,21 @@ fn torus_picks_torus24_and_trimming_stops_at_t_connected() {
     let v = read_json(&out);
     assert_eq!(v["meta"]["template"], "torus24");
     assert_eq!(v["meta"]["template_curves"], 48);
-    assert_eq!(v["meta"]["kept_curves"], 44);
     let net = wireart::WireNetwork::read(&out).unwrap();
+    // T counts the output's curves (chains through degree-2 nodes joined): trimming stops
+    // as soon as at most 44 remain (one deletion removes at most 3), keeping at least as many
+    // template curves.
+    assert!(
+        (41..=44).contains(&net.curves.len()),
+        "{} curves",
+        net.curves.len()
+    );
+    assert!(v["meta"]["kept_curves"].as_u64().unwrap() >= net.curves.len() as u64);
     assert_eq!(
         net.components().len(),
         1,
         "trimming must keep the network connected"
     );
-    assert!(net.curves.len() <= 44);
     // Coordinates are the model's: the torus spans x in [-1.25, 1.25].
     let b = net.bbox().unwrap();
     assert!(b.max.x > 0.8 && b.max.x < 1.6 && b.min.x < -0.8, "{b:?}");

@@ -14,7 +14,8 @@ pub struct PatchesArgs {
     /// genus, one template per part).
     #[arg(long, value_name = "sphere24|torus24|FILE.obj")]
     pub template: Option<String>,
-    /// Curves to keep after trimming.
+    /// Curves to keep after trimming, counted as the output has them (chains through
+    /// degree-2 nodes joined into one curve).
     #[arg(long, value_name = "T", default_value_t = 35)]
     pub curves: usize,
     /// Optimisation iterations (three coarse-to-fine stages).

@@ -51,7 +51,7 @@ pub enum TemplateChoice {
 pub struct PatchesOptions {
     /// Template selection.
     pub template: TemplateChoice,
-    /// Target number of curves after trimming.
+    /// Target number of output curves after trimming (chains through degree-2 nodes joined).
     pub curves: usize,
     /// Seed of the surface sampling.
     pub seed: u64,

@@ -7,7 +7,9 @@
 //! the paper's alpha shape) and score the mean IoU with the target; (3) repeatedly remove the
 //! curve whose removal keeps the score highest, among those whose removal does not split the
 //! network into more components, until `curves` remain or the best score would fall below
-//! `min_score_ratio` × the untrimmed score.
+//! `min_score_ratio` × the untrimmed score. With [`TrimOptions::joined`] (the default) the
+//! curves are counted as the output network has them, after chains through degree-2 nodes
+//! are joined into one curve ([`joined_count`]); otherwise as template curves.
 
 use crate::eval::raster::{self, Frame, Image, View};
 use crate::geom::Point3;
@@ -26,6 +28,9 @@ pub struct TrimOptions {
     pub wire_radius: f64,
     /// Gap-closing radius of the contour fill as a fraction of the image side.
     pub close: f64,
+    /// Count curves as the output has them (chains through degree-2 nodes joined) rather
+    /// than as template curves.
+    pub joined: bool,
 }
 
 impl Default for TrimOptions {
@@ -36,6 +41,7 @@ impl Default for TrimOptions {
             resolution: 128,
             wire_radius: 0.005,
             close: 0.015,
+            joined: true,
         }
     }
 }
@@ -70,6 +76,38 @@ pub fn components(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> usi
     roots.sort_unstable();
     roots.dedup();
     roots.len()
+}
+
+/// Number of curves of the kept network once every chain through degree-2 nodes is joined
+/// into one curve: `E − D₂ + L`, with `E` kept curves, `D₂` nodes of degree 2 and `L` the
+/// components that are closed loops of degree-2 nodes only (each stays one closed curve).
+pub fn joined_count(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> usize {
+    let mut deg = vec![0usize; n_nodes];
+    let mut uf = UnionFind::new(n_nodes);
+    let mut edges = 0;
+    for (i, &(a, b)) in ends.iter().enumerate() {
+        if kept[i] {
+            deg[a] += 1;
+            deg[b] += 1;
+            uf.union(a, b);
+            edges += 1;
+        }
+    }
+    let d2 = deg.iter().filter(|&&d| d == 2).count();
+    // A component is a loop when all its nodes have degree 2.
+    let mut not_loop = vec![false; n_nodes];
+    let mut has = vec![false; n_nodes];
+    for (v, &d) in deg.iter().enumerate() {
+        if d > 0 {
+            let r = uf.find(v);
+            has[r] = true;
+            if d != 2 {
+                not_loop[r] = true;
+            }
+        }
+    }
+    let loops = (0..n_nodes).filter(|&r| has[r] && !not_loop[r]).count();
+    edges - d2 + loops
 }
 
 /// Trim `polylines` (one per curve, with end nodes `ends`) against the silhouettes of the
@@ -145,7 +183,14 @@ pub fn trim(
     let initial = score(&cov, None);
     let mut current = initial;
     let comps = components(ends, &kept, n_nodes);
-    while kept.iter().filter(|&&k| k).count() > opts.curves {
+    let count = |kept: &[bool]| {
+        if opts.joined {
+            joined_count(ends, kept, n_nodes)
+        } else {
+            kept.iter().filter(|&&k| k).count()
+        }
+    };
+    while count(&kept) > opts.curves {
         let mut best: Option<(usize, f64)> = None;
         for c in 0..kept.len() {
             if !kept[c] {
@@ -221,6 +266,7 @@ mod tests {
             curves: 40,
             min_score_ratio: 0.5,
             resolution: 48,
+            joined: false,
             ..Default::default()
         };
         let r = trim(&polylines, &ends, t.n_corners, &verts, &tris, &opts);
@@ -243,5 +289,55 @@ mod tests {
                 .len(),
             48
         );
+        // Counting joined curves: the output network has at most 40 curves, and it keeps
+        // more template curves than that (deleting curves leaves degree-2 nodes).
+        let joined = TrimOptions {
+            curves: 30,
+            joined: true,
+            ..opts
+        };
+        let rj = trim(&polylines, &ends, t.n_corners, &verts, &tris, &joined);
+        let mut kept = vec![false; ends.len()];
+        for &k in &rj.kept {
+            kept[k] = true;
+        }
+        let n = joined_count(&ends, &kept, t.n_corners);
+        assert!((27..=30).contains(&n), "{n} joined curves");
+        assert!(rj.kept.len() > 30, "{} template curves", rj.kept.len());
+        assert_eq!(components(&ends, &kept, t.n_corners), 1);
+        // The count agrees with the network's own joining.
+        let mut net = crate::network::WireNetwork::new();
+        net.nodes = t.controls[..t.n_corners].to_vec();
+        for &c in &rj.kept {
+            net.curves.push(crate::network::Curve {
+                a: ends[c].0,
+                b: ends[c].1,
+                points: polylines[c].clone(),
+            });
+        }
+        net.join_degree2();
+        assert_eq!(net.curves.len(), n);
+    }
+
+    #[test]
+    fn joined_count_of_small_graphs() {
+        // Triangle loop: one closed curve; path: one curve; theta graph: three curves.
+        let tri = [(0, 1), (1, 2), (2, 0)];
+        assert_eq!(joined_count(&tri, &[true; 3], 3), 1);
+        assert_eq!(joined_count(&tri, &[true, true, false], 3), 1);
+        let theta = [(0, 1), (1, 3), (0, 2), (2, 3), (0, 3)];
+        assert_eq!(joined_count(&theta, &[true; 5], 4), 3);
+        // Theta plus a separate triangle loop.
+        let both = [
+            (0, 1),
+            (1, 3),
+            (0, 2),
+            (2, 3),
+            (0, 3),
+            (4, 5),
+            (5, 6),
+            (6, 4),
+        ];
+        assert_eq!(joined_count(&both, &[true; 8], 7), 4);
     }
 }
