@@ -7,7 +7,10 @@
 //! the paper's alpha shape) and score the mean IoU with the target; (3) repeatedly remove the
 //! curve whose removal keeps the score highest, among those whose removal does not split the
 //! network into more components, until `curves` remain or the best score would fall below
-//! `min_score_ratio` × the untrimmed score. With [`TrimOptions::joined`] (the default) the
+//! `min_score_ratio` × the untrimmed score. The search is a lazy greedy by default
+//! ([`TrimOptions::lazy`]: a candidate's last score stands as an upper bound until it is
+//! re-scored, as in lazy greedy submodular maximisation; all are re-scored at every 4th
+//! deletion), exact greedy otherwise. With [`TrimOptions::joined`] (the default) the
 //! curves are counted as the output network has them, after chains through degree-2 nodes
 //! are joined into one curve ([`joined_count`]); otherwise as template curves.
 
@@ -31,6 +34,10 @@ pub struct TrimOptions {
     /// Count curves as the output has them (chains through degree-2 nodes joined) rather
     /// than as template curves.
     pub joined: bool,
+    /// Lazy greedy: re-score only the candidate with the best (stale) score until it stays
+    /// best, instead of re-scoring every candidate at every deletion (all are re-scored at
+    /// every 4th deletion).
+    pub lazy: bool,
 }
 
 impl Default for TrimOptions {
@@ -42,6 +49,7 @@ impl Default for TrimOptions {
             wire_radius: 0.005,
             close: 0.015,
             joined: true,
+            lazy: true,
         }
     }
 }
@@ -56,6 +64,9 @@ pub struct Trimmed {
     /// Mean IoU of the kept curves.
     pub score: f64,
 }
+
+/// The lazy greedy re-scores every candidate at every `REFRESH`-th deletion.
+const REFRESH: usize = 4;
 
 /// Number of connected components of the graph of `curves[i]` for kept `i` (nodes without
 /// a kept curve do not count).
@@ -190,26 +201,75 @@ pub fn trim(
             kept.iter().filter(|&&k| k).count()
         }
     };
+    // Stale scores for the lazy greedy: `stale[c]` is the score without `c` when it was
+    // last computed (removing other curves rarely makes removing `c` cheaper, so a stale
+    // score is taken as an upper bound); `None` once `c` is a bridge (it stays one, as
+    // curves are only ever removed) or deleted.
+    let mut stale: Vec<Option<f64>> = vec![Some(f64::INFINITY); kept.len()];
+    let mut step = 0usize;
     while count(&kept) > opts.curves {
         let mut best: Option<(usize, f64)> = None;
-        for c in 0..kept.len() {
-            if !kept[c] {
-                continue;
+        if opts.lazy && step.is_multiple_of(REFRESH) {
+            // Every REFRESH deletions, every candidate is re-scored.
+            for st in stale.iter_mut().flatten() {
+                *st = f64::INFINITY;
             }
-            kept[c] = false;
-            let connected = components(ends, &kept, n_nodes) <= comps;
-            kept[c] = true;
-            if connected {
+        }
+        step += 1;
+        if opts.lazy {
+            // The candidate with the highest stale score (lowest index on ties).
+            while let Some(c) = (0..kept.len())
+                .filter(|&c| stale[c].is_some())
+                .max_by(|&a, &b| {
+                    stale[a]
+                        .unwrap()
+                        .total_cmp(&stale[b].unwrap())
+                        .then(b.cmp(&a))
+                })
+            {
+                kept[c] = false;
+                let connected = components(ends, &kept, n_nodes) <= comps;
+                kept[c] = true;
+                if !connected {
+                    stale[c] = None;
+                    continue;
+                }
                 let s = score(&cov, Some(c));
-                if best.is_none_or(|(_, b)| s > b) {
+                stale[c] = Some(s);
+                let others = (0..kept.len())
+                    .filter(|&o| o != c)
+                    .filter_map(|o| stale[o])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                if s >= others {
                     best = Some((c, s));
+                    break;
+                }
+            }
+        } else {
+            for c in 0..kept.len() {
+                if !kept[c] {
+                    continue;
+                }
+                kept[c] = false;
+                let connected = components(ends, &kept, n_nodes) <= comps;
+                kept[c] = true;
+                if connected {
+                    let s = score(&cov, Some(c));
+                    if best.is_none_or(|(_, b)| s > b) {
+                        best = Some((c, s));
+                    }
                 }
             }
         }
         match best {
             Some((c, s)) if s >= opts.min_score_ratio * initial => {
                 kept[c] = false;
-                cov = cover(&kept);
+                stale[c] = None;
+                for (cv, dv) in cov.iter_mut().zip(&drawn) {
+                    for (n, &d) in cv.iter_mut().zip(&dv[c].data) {
+                        *n -= d as u16;
+                    }
+                }
                 current = s;
             }
             _ => break,
@@ -278,6 +338,20 @@ mod tests {
         assert_eq!(components(&ends, &kept, t.n_corners), 1);
         assert!(r.initial_score > 0.85, "{r:?}");
         assert!(r.score <= r.initial_score + 1e-12 || r.score > 0.8);
+        // The exact greedy reaches T too, connected, with about the same score.
+        let exact = trim(
+            &polylines,
+            &ends,
+            t.n_corners,
+            &verts,
+            &tris,
+            &TrimOptions {
+                lazy: false,
+                ..opts
+            },
+        );
+        assert_eq!(exact.kept.len(), 40);
+        assert!((exact.score - r.score).abs() < 0.02, "{exact:?} vs {r:?}");
         // A strict threshold stops early.
         let strict = TrimOptions {
             min_score_ratio: 1.01,

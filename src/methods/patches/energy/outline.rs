@@ -108,13 +108,35 @@ impl Outline {
             .zip(&self.points)
             .map(|(v, qs)| {
                 let proj: Vec<(f64, f64)> = w.iter().map(|p| v.project(p)).collect();
+                // Sweep over the samples sorted by x, outwards from the query's x, until
+                // the x gap alone exceeds the best distance.
+                let mut order: Vec<usize> = (0..proj.len()).collect();
+                order.sort_by(|&a, &b| proj[a].0.total_cmp(&proj[b].0).then(a.cmp(&b)));
+                let xs: Vec<f64> = order.iter().map(|&i| proj[i].0).collect();
                 qs.iter()
                     .map(|q| {
-                        let mut best = (f64::MAX, 0usize);
-                        for (j, p) in proj.iter().enumerate() {
-                            let d = (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2);
-                            if d < best.0 {
-                                best = (d, j);
+                        let mut best = (f64::MAX, usize::MAX);
+                        let start = xs.partition_point(|&x| x < q.0);
+                        let visit = |k: usize, best: &mut (f64, usize)| -> bool {
+                            let dx = xs[k] - q.0;
+                            if dx * dx > best.0 {
+                                return false;
+                            }
+                            let j = order[k];
+                            let d = dx * dx + (proj[j].1 - q.1).powi(2);
+                            if d < best.0 || (d == best.0 && j < best.1) {
+                                *best = (d, j);
+                            }
+                            true
+                        };
+                        for k in start..xs.len() {
+                            if !visit(k, &mut best) {
+                                break;
+                            }
+                        }
+                        for k in (0..start).rev() {
+                            if !visit(k, &mut best) {
+                                break;
                             }
                         }
                         best.1
@@ -177,6 +199,18 @@ mod tests {
         let xmax = o.points[0].iter().map(|q| q.0).fold(f64::MIN, f64::max);
         assert!((xmax - 1.0).abs() < 0.08, "{xmax}");
         let a = o.assign(&t.controls, &t.curves);
+        // The sweep finds the same nearest samples as a brute-force search.
+        let w = o.samples(&t.controls, &t.curves);
+        for ((v, qs), av) in o.views.iter().zip(&o.points).zip(&a) {
+            for (q, &j) in qs.iter().zip(av) {
+                let d = |p: &Point3| {
+                    let (x, y) = v.project(p);
+                    (x - q.0).powi(2) + (y - q.1).powi(2)
+                };
+                let brute = w.iter().map(d).fold(f64::MAX, f64::min);
+                assert_eq!(d(&w[j]), brute);
+            }
+        }
         let mut grad = vec![Vec3::zeros(); t.controls.len()];
         let e0 = o.energy(&t.controls, &t.curves, &a, 1.0, &mut grad);
         assert!(e0 > 0.0 && e0.is_finite());
