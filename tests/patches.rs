@@ -38,14 +38,15 @@ fn read_json(p: &Path) -> serde_json::Value {
 }
 
 #[test]
-fn torus_picks_torus24_and_trimming_stops_at_t_connected() {
+fn torus_picks_a_torus_template_and_trimming_stops_at_t_connected() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("torus.json");
     let o = generate("torus.obj", &out, &["--curves", "44"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v = read_json(&out);
-    assert_eq!(v["meta"]["template"], "torus24");
-    assert_eq!(v["meta"]["template_curves"], 48);
+    // Genus 1, one part: the 54-patch torus (torus24 when the model has several parts).
+    assert_eq!(v["meta"]["template"], "torus54");
+    assert_eq!(v["meta"]["template_curves"], 108);
     let net = wireart::WireNetwork::read(&out).unwrap();
     // T counts the output's curves (chains through degree-2 nodes joined): trimming stops
     // as soon as at most 44 remain (one deletion removes at most 3), keeping at least as many
@@ -85,7 +86,7 @@ fn same_seed_gives_the_same_bytes_and_obj_output_works() {
     }
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     let v = read_json(&a);
-    assert_eq!(v["meta"]["template"], "sphere24");
+    assert_eq!(v["meta"]["template"], "sphere54");
     assert_eq!(v["meta"]["seed"], 5);
     let o = generate(
         "cube.obj",

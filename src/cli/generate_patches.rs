@@ -10,9 +10,9 @@ use wireart::methods::patches::{template::Template, PatchesOptions, TemplateChoi
 #[derive(clap::Args, Debug, Clone)]
 #[command(next_help_heading = "Method patches")]
 pub struct PatchesArgs {
-    /// Template: `sphere24`, `torus24` or a quad-mesh OBJ file (default: by the model's
+    /// Template: `sphere24`, `sphere54`, `torus24`, `torus54` or a quad-mesh OBJ file (default: by the model's
     /// genus, one template per part).
-    #[arg(long, value_name = "sphere24|torus24|FILE.obj")]
+    #[arg(long, value_name = "sphere24|sphere54|torus24|torus54|FILE.obj")]
     pub template: Option<String>,
     /// Curves to keep after trimming, counted as the output has them (chains through
     /// degree-2 nodes joined into one curve).
@@ -34,11 +34,13 @@ pub fn options(args: &PatchesArgs) -> anyhow::Result<PatchesOptions> {
     let template = match args.template.as_deref() {
         None => TemplateChoice::Auto,
         Some("sphere24") => TemplateChoice::Sphere24,
+        Some("sphere54") => TemplateChoice::Sphere54,
         Some("torus24") => TemplateChoice::Torus24,
+        Some("torus54") => TemplateChoice::Torus54,
         Some(file) => {
             let path = PathBuf::from(file);
             let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("{file}: cannot read the template (give sphere24, torus24 or a quad-mesh OBJ)"))
+                .with_context(|| format!("{file}: cannot read the template (give sphere24, sphere54, torus24, torus54 or a quad-mesh OBJ)"))
                 .exit_code(Exit::Input)?;
             TemplateChoice::Quads(Template::from_obj_str(file, &text).exit_code(Exit::Input)?)
         }

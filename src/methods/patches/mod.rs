@@ -5,10 +5,14 @@
 //!
 //! 1. [`input`]: keep the parts above a size threshold, normalise them to [−1, 1]³ and take
 //!    area-uniform samples with outward normals (4,096 by default).
-//! 2. [`template`]: per part, `torus24` for genus 1 and `sphere24` otherwise (there is no
-//!    higher-genus template; measured 6-view IoU sphere24 vs torus24: chair 0.68 / 0.70,
-//!    fertility 0.82 / 0.85, plate-holes 0.96 / 0.85), unless one is given; placed on the
-//!    part's bounding box; parts' templates are concatenated.
+//! 2. [`template`]: per part, a torus template for genus 1 and a sphere template otherwise
+//!    (there is no higher-genus template), unless one is given; a model of one kept part
+//!    gets the 54-patch templates (`sphere54`, `torus54`: 108 curves to trim from), a model
+//!    of several parts the 24-patch ones (`sphere24`, `torus24`) per part, which keeps the
+//!    trimming's candidates few. Measured 6-view IoU with the default options, sphere24 →
+//!    sphere54: armadillo 0.846 → 0.880, fertility 0.838 → 0.883, chair 0.699 → 0.727;
+//!    torus24 → torus54: rocker-arm 0.897 → 0.915, torus 0.947 → 0.945. Templates are
+//!    placed on the part's bounding box; parts' templates are concatenated.
 //! 3. [`coons`]: Eq. 1 and its partials as fixed linear maps of the control points.
 //! 4. [`energy`]: Eq. 5–16 with exact gradients, plus a wire-outline term of ours
 //!    ([`energy::outline`]); [`saliency`]: per-point stage weights.
@@ -36,12 +40,17 @@ use template::Template;
 /// Which template to fit.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TemplateChoice {
-    /// `torus24` for genus-1 parts, `sphere24` for the others.
+    /// By genus and part count: `sphere54` / `torus54` (genus 1) for a single part,
+    /// `sphere24` / `torus24` per part when there are several.
     Auto,
     /// `sphere24` for every part.
     Sphere24,
+    /// `sphere54` (each cube face split 3×3) for every part.
+    Sphere54,
     /// `torus24` for every part.
     Torus24,
+    /// `torus54` (a 9×6 grid) for every part.
+    Torus54,
     /// A quad-mesh template (placed on every part's bounding box).
     Quads(Template),
 }
@@ -113,17 +122,27 @@ fn place(mut t: Template, center: Point3, half: Vec3) -> Template {
     t
 }
 
-/// The template of a part of genus `genus` with normalised box `(lo, hi)`.
-fn part_template(choice: &TemplateChoice, genus: i64, lo: Point3, hi: Point3) -> Template {
+/// The template of a part of genus `genus` with normalised box `(lo, hi)`; `single` when
+/// the model has one kept part (`Auto` then takes the 54-patch templates).
+fn part_template(
+    choice: &TemplateChoice,
+    genus: i64,
+    single: bool,
+    lo: Point3,
+    hi: Point3,
+) -> Template {
     let center = nalgebra::center(&lo, &hi);
     let half = (hi - lo) * 0.5;
-    let torus = |half: Vec3| {
-        // torus24 is built about y with outer radius 1; turn y onto the box's thinnest axis
-        // and give the tube the box's thickness.
+    let torus = |half: Vec3, fine: bool| {
+        // The torus templates are built about y with outer radius 1; turn y onto the box's
+        // thinnest axis and give the tube the box's thickness.
         let axis = half.imin();
         let (r_minor, r_major) = (0.3, 0.7);
-        let t = Template::torus24(r_major, r_minor);
-        let mut t = t;
+        let mut t = if fine {
+            Template::torus54(r_major, r_minor)
+        } else {
+            Template::torus24(r_major, r_minor)
+        };
         t.transform(|p| {
             let mut q = Point3::origin();
             let others: Vec<usize> = (0..3).filter(|&k| k != axis).collect();
@@ -136,8 +155,11 @@ fn part_template(choice: &TemplateChoice, genus: i64, lo: Point3, hi: Point3) ->
     };
     match choice {
         TemplateChoice::Sphere24 => place(Template::sphere24(), center, half),
-        TemplateChoice::Torus24 => torus(half),
-        TemplateChoice::Auto if genus == 1 => torus(half),
+        TemplateChoice::Sphere54 => place(Template::sphere54(), center, half),
+        TemplateChoice::Torus24 => torus(half, false),
+        TemplateChoice::Torus54 => torus(half, true),
+        TemplateChoice::Auto if genus == 1 => torus(half, single),
+        TemplateChoice::Auto if single => place(Template::sphere54(), center, half),
         TemplateChoice::Auto => place(Template::sphere24(), center, half),
         TemplateChoice::Quads(q) => {
             // Map the quad mesh's own box onto the part's box.
@@ -193,7 +215,7 @@ pub fn generate(
                     .iter(),
             )
             .expect("a kept part has vertices");
-            part_template(&opts.template, p.genus, b.min, b.max)
+            part_template(&opts.template, p.genus, parts.len() == 1, b.min, b.max)
         })
         .collect();
     let template = if templates.len() == 1 {
@@ -369,7 +391,23 @@ mod tests {
             let d = (p - Point3::new(10.0, 0.0, -3.0)).norm();
             assert!(d > 3.0 && d < 6.5, "point {p} at {d}");
         }
-        assert_eq!(net.meta["template"], "sphere24");
+        assert_eq!(net.meta["template"], "sphere54");
+    }
+
+    #[test]
+    fn auto_template_by_genus_and_part_count() {
+        let (lo, hi) = (Point3::new(-1.0, -0.2, -1.0), Point3::new(1.0, 0.2, 1.0));
+        let name = |genus, single| part_template(&TemplateChoice::Auto, genus, single, lo, hi).name;
+        assert_eq!(name(0, true), "sphere54");
+        assert_eq!(name(1, true), "torus54");
+        assert_eq!(name(0, false), "sphere24");
+        assert_eq!(name(1, false), "torus24");
+        assert_eq!(name(3, true), "sphere54");
+        // The torus lies in the box, its axis along the thinnest side (y).
+        let t = part_template(&TemplateChoice::Auto, 1, true, lo, hi);
+        for p in &t.controls {
+            assert!(p.y.abs() <= 0.2 + 1e-9 && p.x.abs() <= 1.0 + 1e-9, "{p}");
+        }
     }
 
     #[test]

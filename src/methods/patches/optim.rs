@@ -97,10 +97,21 @@ pub struct FitOptions {
     pub learning_rate: f64,
     /// Final learning rate as a fraction of the initial one.
     pub final_lr_fraction: f64,
-    /// Samples per patch side (`m × m` per patch).
+    /// Samples per patch side (`m × m` per patch) of a 24-patch template (see
+    /// [`FitOptions::samples_for`]).
     pub samples_per_side: usize,
     /// Stage weights.
     pub stages: [Weights; 3],
+}
+
+impl FitOptions {
+    /// Samples per patch side for `template`: [`FitOptions::samples_per_side`] for a
+    /// 24-patch template, `round(m √(24 / P))` (at least 2) for `P` patches, so the number of
+    /// surface samples, and with it the cost of an iteration, stays about the same.
+    pub fn samples_for(&self, template: &Template) -> usize {
+        let p = template.patches.len().max(1) as f64;
+        ((self.samples_per_side as f64 * (24.0 / p).sqrt()).round() as usize).max(2)
+    }
 }
 
 impl Default for FitOptions {
@@ -281,7 +292,7 @@ pub fn fit(
     opts: &FitOptions,
     progress: &dyn Progress,
 ) -> (Vec<Point3>, EnergyReport) {
-    let problem = Problem::new(template, target, opts.samples_per_side.max(2), plane);
+    let problem = Problem::new(template, target, opts.samples_for(template), plane);
     let mut x = template.controls.clone();
     let mut grad = vec![Vec3::zeros(); x.len()];
     let mut adam = Adam::new(x.len());

@@ -146,7 +146,20 @@ impl Template {
     /// `sphere24`: a cube, each face split 2×2, every control point projected onto the sphere
     /// of radius 1 about the origin.
     pub fn sphere24() -> Template {
-        // Grid vertices of the cube [-1,1]^3 at coordinates {-1,0,1}, on the surface only.
+        Template::sphere(2)
+    }
+
+    /// `sphere54`: as [`Template::sphere24`] with each cube face split 3×3 (54 patches,
+    /// 56 corners, 108 curves).
+    pub fn sphere54() -> Template {
+        Template::sphere(3)
+    }
+
+    /// `sphere{6n²}`: a cube, each face split `n × n`, every control point projected onto
+    /// the sphere of radius 1 about the origin.
+    pub fn sphere(n: usize) -> Template {
+        let n = n.max(1) as i32;
+        // Grid vertices of the cube [-n,n]^3 at even coordinates, on the surface only.
         let mut index: BTreeMap<[i32; 3], usize> = BTreeMap::new();
         let mut vertices: Vec<Point3> = Vec::new();
         let mut quads: Vec<[usize; 4]> = Vec::new();
@@ -163,13 +176,13 @@ impl Template {
                 if s < 0 {
                     std::mem::swap(&mut t1, &mut t2);
                 }
-                for i in 0..2 {
-                    for j in 0..2 {
+                for i in 0..n {
+                    for j in 0..n {
                         let corner = |di: i32, dj: i32| {
                             let mut p = [0i32; 3];
-                            p[k] = s;
-                            p[t1] = i - 1 + di;
-                            p[t2] = j - 1 + dj;
+                            p[k] = s * n;
+                            p[t1] = 2 * (i + di) - n;
+                            p[t2] = 2 * (j + dj) - n;
                             p
                         };
                         let q = [
@@ -183,8 +196,9 @@ impl Template {
                 }
             }
         }
-        let mut t = Template::from_quads("sphere24", &vertices, &quads)
-            .expect("the sphere24 quad mesh is closed");
+        let name = format!("sphere{}", 6 * n * n);
+        let mut t =
+            Template::from_quads(&name, &vertices, &quads).expect("the sphere quad mesh is closed");
         for p in t.controls.iter_mut() {
             *p = Point3::from(p.coords.normalize());
         }
@@ -194,7 +208,20 @@ impl Template {
     /// `torus24`: a torus around the y axis (major radius `r_major`, minor `r_minor`) as a
     /// 6×4 quad grid, every control point moved onto the torus.
     pub fn torus24(r_major: f64, r_minor: f64) -> Template {
-        let (nu, nv) = (6usize, 4usize);
+        Template::torus(6, 4, r_major, r_minor)
+    }
+
+    /// `torus54`: as [`Template::torus24`] as a 9×6 quad grid (54 patches, 54 corners,
+    /// 108 curves).
+    pub fn torus54(r_major: f64, r_minor: f64) -> Template {
+        Template::torus(9, 6, r_major, r_minor)
+    }
+
+    /// `torus{nu·nv}`: a torus around the y axis as an `nu × nv` quad grid (`nu` around the
+    /// axis, `nv` around the tube, both at least 3), every control point moved onto the
+    /// torus.
+    pub fn torus(nu: usize, nv: usize, r_major: f64, r_minor: f64) -> Template {
+        let (nu, nv) = (nu.max(3), nv.max(3));
         let at = |a: f64, b: f64| -> Point3 {
             let r = r_major + r_minor * b.cos();
             Point3::new(r * a.cos(), r_minor * b.sin(), r * a.sin())
@@ -214,8 +241,9 @@ impl Template {
                 quads.push([id(i + 1, j), id(i, j), id(i, j + 1), id(i + 1, j + 1)]);
             }
         }
-        let mut t = Template::from_quads("torus24", &vertices, &quads)
-            .expect("the torus24 quad mesh is closed");
+        let name = format!("torus{}", nu * nv);
+        let mut t =
+            Template::from_quads(&name, &vertices, &quads).expect("the torus quad mesh is closed");
         // Move curve inner control points onto the torus by their angles.
         for c in t.curves.clone() {
             let (ia, ja) = (c[0] / nv, c[0] % nv);
@@ -391,12 +419,26 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sphere24_counts_and_orientation() {
+    fn sphere24_and_sphere54_counts_and_orientation() {
+        let t54 = Template::sphere54();
+        assert_eq!(t54.name, "sphere54");
+        assert_eq!(
+            (t54.patches.len(), t54.n_corners, t54.curves.len()),
+            (54, 56, 108)
+        );
+        assert_eq!(t54.n_controls(), 56 + 2 * 108);
+        for t in [Template::sphere24(), t54] {
+            check_sphere(&t);
+        }
         let t = Template::sphere24();
         assert_eq!(t.patches.len(), 24);
         assert_eq!(t.n_corners, 26);
         assert_eq!(t.curves.len(), 48);
         assert_eq!(t.n_controls(), 122);
+    }
+
+    /// Controls on the unit sphere, sides chained, patches outward, two patches per curve.
+    fn check_sphere(t: &Template) {
         for p in &t.controls {
             assert!((p.coords.norm() - 1.0).abs() < 1e-12);
         }
@@ -416,9 +458,22 @@ mod tests {
     }
 
     #[test]
-    fn torus24_counts_and_orientation() {
+    fn torus24_and_torus54_counts_and_orientation() {
+        let t = Template::torus54(1.0, 0.3);
+        assert_eq!(t.name, "torus54");
+        assert_eq!(
+            (t.patches.len(), t.n_corners, t.curves.len()),
+            (54, 54, 108)
+        );
+        assert!(t.curve_patches().iter().all(|v| v.len() == 2));
+        check_torus(&t);
         let t = Template::torus24(1.0, 0.3);
         assert_eq!((t.patches.len(), t.n_corners, t.curves.len()), (24, 24, 48));
+        check_torus(&t);
+    }
+
+    /// Controls on the torus (1, 0.3), patches outward.
+    fn check_torus(t: &Template) {
         for p in &t.controls {
             let r = (p.x * p.x + p.z * p.z).sqrt();
             let d = ((r - 1.0).powi(2) + p.y * p.y).sqrt();
