@@ -182,7 +182,15 @@ fn bad_inputs_exit_1_with_one_line() {
 fn example_models_plan_for_the_3d_profiles() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    for (m, p) in [("cube", "grbl"), ("torus", "marlin")] {
+    // plate-holes at 150 mm has runs of sharp turns closer than the die can bend (the rim's
+    // 3 mm thickness); such a wire once lost all but 15 mm of its 268 mm path.
+    // The deviation bound is 2·(s_min + 2R) of the profile: two of the shortest stretches that
+    // hold two bends.
+    for (m, p, bound) in [
+        ("cube", "grbl", 15.2),
+        ("torus", "marlin", 17.0),
+        ("plate-holes", "grbl", 15.2),
+    ] {
         let obj = model(&format!("{m}.obj"));
         let net = format!("{m}-net.json");
         let paths = format!("{m}-paths.json");
@@ -212,6 +220,31 @@ fn example_models_plan_for_the_3d_profiles() {
                 for s in &w.steps {
                     assert!(s.bend_deg.abs() <= 135.0 && s.rotate_deg.abs() <= 180.0);
                 }
+                // The wire keeps its path's shape where the path turns tighter than the die
+                // can follow: no stretch is cut away (developed length at least 0.6 of the
+                // path's) and the deviation stays within the bound.
+                let path: f64 = w
+                    .target_mm
+                    .windows(2)
+                    .map(|q| {
+                        (0..3)
+                            .map(|k| (q[1][k] - q[0][k]).powi(2))
+                            .sum::<f64>()
+                            .sqrt()
+                    })
+                    .sum();
+                assert!(
+                    w.developed_length_mm >= 0.6 * path,
+                    "{m} {p} wire {}: {} mm of wire for a {path} mm path",
+                    i + 1,
+                    w.developed_length_mm
+                );
+                assert!(
+                    w.deviation_mm <= bound,
+                    "{m} {p} wire {}: deviation {}",
+                    i + 1,
+                    w.deviation_mm
+                );
                 // Bigger than the tolerance only with a warning saying so.
                 if w.deviation_mm > 0.5 {
                     assert!(w

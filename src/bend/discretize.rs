@@ -22,10 +22,17 @@
 //!    (smooth) or removing the weaker one (sharp); a bend over the maximum is split into two
 //!    corners at arclength s ± a, a = (s_min + 2R·tan(θ/4)) / (2·cos(θ/2)), each turning ≈ θ/2,
 //!    or, without room on the legs, removed when that lowers the largest bend around it.
+//!    While a bend over the maximum waits to be split, the straights beside it are judged with
+//!    the setback of its halves, R·tan(θ/4), not R·tan(θ/2) (`split_first`): that setback grows
+//!    without bound towards a hairpin, and judged whole it would remove the neighbours one by
+//!    one and unravel a tight turn into a chord.
 //! 4. **Refinement**: the span (stretch between two corners) with the largest deviation gets a
 //!    new corner at its worst target point, if every straight stays legal and the deviation of
 //!    the affected spans drops; repeated until every span is within tolerance or no split helps.
-//! 5. **Deviation**: per span, the largest of (a) the distance from each target sample to the
+//! 5. **Smoothed stand-in** ([`discretize_smoothed`], a fallback the planner tries when the
+//!    above is not within tolerance): the same steps on the target smoothed by a Gaussian of
+//!    scale σ along the arclength, measured against the target itself.
+//! 6. **Deviation**: per span, the largest of (a) the distance from each target sample to the
 //!    bent wire (arcs included) and (b) the distance from wire samples every h to the target,
 //!    both measured against the corresponding stretch only (a wire passing close to another part
 //!    of itself does not count as close).
@@ -54,6 +61,9 @@ pub(crate) struct Params {
     pub min_bend: f64,
     /// Split spans whose deviation exceeds the tolerance.
     pub refine: bool,
+    /// Judge the straights next to a bend over the maximum as if it were already split in two
+    /// (step 3), so it is split rather than its neighbours removed.
+    pub split_first: bool,
 }
 
 /// The result: corner polyline and its measured deviation.
@@ -289,9 +299,24 @@ fn enforce(w: &Work, cs: &mut Vec<Corner>, p: &Params) -> bool {
             continue;
         }
         // (b) The shortest illegal straight.
+        // Judged with a bend over the maximum counted as the halves step (c) splits it into:
+        // its own setback R·tan(θ/2), which grows without bound towards a hairpin, must not
+        // make the straights around it look too short and eat its neighbours one by one.
+        // (A bend step (c) gave up on counts whole, so its neighbours make room for it.)
+        let th_cap: Vec<f64> = th
+            .iter()
+            .zip(cs.iter())
+            .map(|(&t, c)| {
+                if p.split_first && t > p.max_bend && !gave_up.contains(&c.i) {
+                    0.5 * t
+                } else {
+                    t
+                }
+            })
+            .collect();
         let short = (0..m - 1)
             .map(|k| {
-                let (l, need) = straight(w, cs, &th, k, p);
+                let (l, need) = straight(w, cs, &th_cap, k, p);
                 (k, l - need)
             })
             .filter(|&(_, slack)| slack < -1e-9)
@@ -579,8 +604,10 @@ fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> (f64, usize, f64
     if let Some(c) = &arc_a {
         arc_samples(c, 0.5 * c.th, c.th, &mut samples);
     }
+    // (Next to a corner turning almost 180° the tangent points run far off, R·tan(θ/2); such a
+    // wire is far from the target anyway, and a bounded number of samples says so.)
     let len = (s1 - s0).norm();
-    let n = (len / w.h).ceil().max(1.0) as usize;
+    let n = (len / w.h).ceil().clamp(1.0, 100_000.0) as usize;
     samples.extend((0..=n).map(|q| s0 + (s1 - s0) * (q as f64 / n as f64)));
     if let Some(c) = &arc_b {
         arc_samples(c, 0.0, 0.5 * c.th, &mut samples);
@@ -710,6 +737,18 @@ fn refine(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
 
 /// Discretise `target` (mm, deduplicated, ≥ 2 points) into a corner polyline.
 pub(crate) fn discretize(target: &[Point3], p: &Params) -> Discretized {
+    let (w, cs, limited) = corners_of(target, p);
+    let (deviation, worst_s) = measure(&w, &cs, p.r);
+    Discretized {
+        corners: cs.iter().map(|c| c.pos(&w)).collect(),
+        deviation,
+        worst_s,
+        limited,
+    }
+}
+
+/// Steps 1–4: the working polyline of `target` and the corners placed on it.
+fn corners_of<'a>(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<Corner>, bool) {
     let (w, idx) = Work::new(target, p);
     let mut cs: Vec<Corner> = idx.into_iter().map(Corner::at).collect();
     // Drop corners where the wire does not turn (e.g. pitch points on straight stretches).
@@ -724,16 +763,160 @@ pub(crate) fn discretize(target: &[Point3], p: &Params) -> Discretized {
         refine(&w, &mut cs, p);
         limited |= enforce(&w, &mut cs, p);
     }
-    let (deviation, worst_s) = measure(&w, &cs, p.r);
+    (w, cs, limited)
+}
+
+/// Discretise a smoothed stand-in for `target` and measure the wire against `target` itself.
+///
+/// For targets whose sharp turns crowd closer than the machine can bend (a mesh-edge path at a
+/// small `--size`), removing and merging corners one at a time can unravel a whole stretch;
+/// a Gaussian-smoothed target (scale σ along the arclength) has no such clusters, and the
+/// corners the discretiser places on it follow the target's shape at that scale.
+///
+/// * Resample the target uniformly, P_j at arclength j·e (e = the sampling step h).
+/// * Smooth: S_i = Σ_j g(j − i)·P_j / Σ_j g(j − i), g(x) = exp(−(x·e)² / 2σ²) for |x·e| ≤ 3σ,
+///   with the points past each end reflected through it (P_{−j} = 2P_0 − P_j), which keeps
+///   the ends fixed (S_0 = P_0) and the end tangents.
+/// * Discretise S; each corner, at arclength u on S inside S's segment j, stands for the
+///   target at arclength (j + frac)·e, and is anchored there (off the target) for the
+///   deviation, which is measured against the original target exactly as in step 6.
+pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> Discretized {
+    let (w0, _) = Work::new(target, p);
+    let e = w0.h;
+    let total = *w0.s.last().unwrap_or(&0.0);
+    let n = ((total / e).ceil() as usize).max(1);
+    let e = total / n as f64;
+    // Uniform resampling P_j, j = 0..=n.
+    let mut pts = Vec::with_capacity(n + 1);
+    let mut seg = 0;
+    for j in 0..=n {
+        let u = (j as f64 * e).min(total);
+        while seg + 2 < w0.s.len() && w0.s[seg + 1] < u {
+            seg += 1;
+        }
+        let (s0, s1) = (w0.s[seg], w0.s[(seg + 1).min(w0.s.len() - 1)]);
+        let t = if s1 > s0 {
+            ((u - s0) / (s1 - s0)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (a, b) = (w0.pts[seg], w0.pts[(seg + 1).min(w0.pts.len() - 1)]);
+        pts.push(a + (b - a) * t);
+    }
+    // Gaussian smoothing with odd reflection at the ends.
+    let half = ((3.0 * sigma / e).ceil() as isize).max(1);
+    let g: Vec<f64> = (0..=half)
+        .map(|x| (-(x as f64 * e).powi(2) / (2.0 * sigma * sigma)).exp())
+        .collect();
+    let last = n as isize;
+    let at = |j: isize| -> Point3 {
+        if j < 0 {
+            Point3::from(2.0 * pts[0].coords - pts[(-j).min(last) as usize].coords)
+        } else if j > last {
+            Point3::from(2.0 * pts[n].coords - pts[(2 * last - j).max(0) as usize].coords)
+        } else {
+            pts[j as usize]
+        }
+    };
+    let smooth: Vec<Point3> = (0..=last)
+        .map(|i| {
+            let (mut acc, mut wsum) = (Vec3::zeros(), 0.0);
+            for x in -half..=half {
+                let wgt = g[x.unsigned_abs()];
+                acc += at(i + x).coords * wgt;
+                wsum += wgt;
+            }
+            Point3::from(acc / wsum)
+        })
+        .collect();
+    // (Exactly, not up to rounding: the ends are where the wire meets its joints.)
+    let mut smooth = smooth;
+    smooth[0] = pts[0];
+    smooth[n] = pts[n];
+    // Keep the points a chord error of tol/50 needs (and no coincident ones), remembering
+    // which uniform sample each kept point is: the smoothed curve is dense and smooth.
+    let mut kept: Vec<usize> = Vec::with_capacity(smooth.len());
+    for j in simplify(&smooth, p.tol / 50.0) {
+        if kept
+            .last()
+            .is_none_or(|&k| (smooth[j] - smooth[k]).norm() > 1e-9)
+        {
+            kept.push(j);
+        }
+    }
+    let smooth: Vec<Point3> = kept.iter().map(|&j| smooth[j]).collect();
+    if smooth.len() < 2 {
+        return discretize(target, p);
+    }
+    let (ws, cs, limited) = corners_of(&smooth, p);
+    // Map each corner to the target arclength it stands for, and anchor it there.
+    let ss = arclength(&smooth);
+    let corners: Vec<Point3> = cs.iter().map(|c| c.pos(&ws)).collect();
+    let last_c = cs.len() - 1;
+    let anchored: Vec<Corner> = cs
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let i = if k == 0 {
+                0
+            } else if k == last_c {
+                w0.pts.len() - 1
+            } else {
+                let u = ws.s[c.i];
+                let j = ss
+                    .partition_point(|&v| v <= u)
+                    .saturating_sub(1)
+                    .min(ss.len() - 2);
+                let frac = if ss[j + 1] > ss[j] {
+                    (u - ss[j]) / (ss[j + 1] - ss[j])
+                } else {
+                    0.0
+                };
+                let s_orig = (kept[j] as f64 + frac * (kept[j + 1] - kept[j]) as f64) * e;
+                nearest_index(&w0.s, s_orig, 0, w0.pts.len() - 1)
+            };
+            Corner {
+                i,
+                off: corners[k] - w0.pts[i],
+            }
+        })
+        .collect();
+    let (deviation, worst_s) = measure(&w0, &anchored, p.r);
     Discretized {
-        corners: cs.iter().map(|c| c.pos(&w)).collect(),
+        corners,
         deviation,
         worst_s,
         limited,
     }
 }
 
-/// Step 5 over all spans: (deviation, arclength of the worst span's start).
+/// Douglas–Peucker: the indices of `pts` (first and last included, in order) such that every
+/// point lies within `eps` of the chord of the kept points around it.
+fn simplify(pts: &[Point3], eps: f64) -> Vec<usize> {
+    let n = pts.len();
+    if n <= 2 {
+        return (0..n).collect();
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    let mut stack = vec![(0usize, n - 1)];
+    while let Some((a, b)) = stack.pop() {
+        let far = (a + 1..b)
+            .map(|i| (i, point_segment_distance(&pts[i], &pts[a], &pts[b])))
+            .max_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((i, d)) = far {
+            if d > eps {
+                keep[i] = true;
+                stack.push((a, i));
+                stack.push((i, b));
+            }
+        }
+    }
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// Step 6 over all spans: (deviation, arclength of the worst span's start).
 fn measure(w: &Work, cs: &[Corner], r: f64) -> (f64, f64) {
     let mut best = (0.0, 0.0);
     for k in 0..cs.len() - 1 {
@@ -758,6 +941,7 @@ pub(crate) fn deviation_of(target: &[Point3], corners: &[Point3], r: f64, tol: f
         sharp: 0.0,
         min_bend: 0.0,
         refine: false,
+        split_first: true,
     };
     // Every target vertex is a key, so the corners are found as W indices.
     let (w, _) = Work::new(target, &p);
@@ -787,11 +971,75 @@ mod tests {
             sharp: 20f64.to_radians(),
             min_bend: 0.1f64.to_radians(),
             refine: true,
+            split_first: true,
         }
     }
 
     fn pts(v: &[[f64; 3]]) -> Vec<Point3> {
         v.iter().map(|&p| Point3::from(p)).collect()
+    }
+
+    /// Up a long leg, over a 3 mm thick edge in two short segments, and back: a hairpin the
+    /// die (R = 2.8, s_min = 2, at most 135°) cannot follow.
+    fn hairpin() -> Vec<Point3> {
+        pts(&[
+            [0.0, 0.0, 0.0],
+            [0.0, 60.0, 0.0],
+            [0.0, 61.2, 1.0],
+            [0.0, 61.0, 2.2],
+            [0.0, 60.0, 3.0],
+            [0.0, 0.0, 3.0],
+        ])
+    }
+
+    #[test]
+    fn a_hairpin_too_tight_to_bend_keeps_its_legs() {
+        // Removing one of the crowded corners turns the next one into a near-hairpin whose
+        // setback R·tan(θ/2) swallows its neighbours one by one; the bend over the maximum is
+        // split instead, and the legs stay.
+        let t = hairpin();
+        let p = params(2.8);
+        for split_first in [true, false] {
+            let d = discretize(&t, &Params { split_first, ..p });
+            let len = crate::geom::polyline_length(&d.corners);
+            if split_first {
+                assert!(len > 110.0, "wire through the corners {len} mm of 123");
+                assert!(d.deviation < 6.0, "{}", d.deviation);
+            }
+            // Measured honestly either way.
+            let truth = deviation_of(&t, &d.corners, p.r, p.tol);
+            assert!(d.deviation >= truth - 0.05, "{} vs {truth}", d.deviation);
+            let th = angles_of(&d.corners);
+            assert!(th.iter().all(|&a| a <= p.max_bend + 1e-9), "{th:?}");
+        }
+    }
+
+    /// Turning angle at each interior corner.
+    fn angles_of(c: &[Point3]) -> Vec<f64> {
+        c.windows(3)
+            .map(|q| angle_between(&(q[1] - q[0]), &(q[2] - q[1])))
+            .collect()
+    }
+
+    #[test]
+    fn the_smoothed_stand_in_is_measured_against_the_target() {
+        // A zigzag of 4 mm teeth: the smoothed stand-in loses the teeth, and its deviation
+        // must say so (at least the teeth's half height), not the distance to the stand-in.
+        let mut v = Vec::new();
+        for i in 0..=20 {
+            v.push([i as f64 * 4.0, if i % 2 == 0 { 0.0 } else { 4.0 }, 0.0]);
+        }
+        let t = pts(&v);
+        let p = params(2.8);
+        let d = discretize_smoothed(&t, &p, 7.6);
+        assert!(d.deviation > 1.5, "{}", d.deviation);
+        assert_eq!(d.corners[0], t[0]);
+        assert_eq!(*d.corners.last().unwrap(), *t.last().unwrap());
+        // On a straight line the stand-in is the line itself.
+        let line = pts(&[[0.0, 0.0, 0.0], [50.0, 0.0, 0.0], [100.0, 0.0, 0.0]]);
+        let d = discretize_smoothed(&line, &p, 7.6);
+        assert!(d.deviation < 1e-6, "{}", d.deviation);
+        assert_eq!(d.corners.len(), 2);
     }
 
     #[test]

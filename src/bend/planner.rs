@@ -14,7 +14,9 @@
 //! What cannot be fixed is a violation naming the wire and step: an error of the stage unless
 //! `allow_violations` is set, in which case it is written into the wire's warnings.
 
-use crate::bend::discretize::{arclength, dedup, discretize, Params};
+use crate::bend::discretize::{
+    arclength, dedup, discretize, discretize_smoothed, Discretized, Params,
+};
 use crate::bend::frame::arc_length;
 use crate::bend::limits::MachineLimits;
 use crate::bend::plan::{round_to, BendPlan, Joint, Step, WirePlan};
@@ -257,6 +259,7 @@ pub fn plan(
         sharp: opts.sharp_deg.to_radians(),
         min_bend: opts.min_bend_deg.to_radians(),
         refine: opts.refine,
+        split_first: true,
     };
     let ctx = Ctx {
         limits,
@@ -444,12 +447,14 @@ fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
             extra_dev = off;
         }
     }
-    // Discretise with the sharp target vertices kept as corners and, as a fallback for jagged
-    // targets whose sharp vertices crowd each other, with corners at the pitch only; keep the
-    // result with fewer bends over the limit, then the smaller deviation.
+    // Discretise with the sharp target vertices kept as corners. When that is not within the
+    // tolerance, also try the fallbacks for jagged targets whose sharp vertices crowd each
+    // other: corners at the pitch only, and the target smoothed at scales σ = ℓ/4, ℓ/2, ℓ, where
+    // ℓ = s_min + 2R is about the shortest stretch holding two bends. Keep the result with the
+    // fewest bends over the limit, then the smallest deviation (all measured against the
+    // target itself).
     let d = {
-        let a = discretize(&target, &ctx.params);
-        let over = |d: &crate::bend::discretize::Discretized| {
+        let over = |d: &Discretized| {
             d.corners
                 .windows(3)
                 .filter(|c| {
@@ -458,22 +463,34 @@ fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
                 })
                 .count()
         };
-        if over(&a) == 0 && a.deviation <= tol {
-            a
-        } else {
-            let b = discretize(
-                &target,
-                &Params {
-                    sharp: std::f64::consts::PI,
-                    ..ctx.params
-                },
+        let mut best = discretize(&target, &ctx.params);
+        if over(&best) > 0 || best.deviation > tol {
+            let ell = lim.min_straight_mm + 2.0 * lim.die_radius_mm;
+            let pitch_only = Params {
+                sharp: std::f64::consts::PI,
+                ..ctx.params
+            };
+            let remove_first = Params {
+                split_first: false,
+                ..ctx.params
+            };
+            let fallbacks = [
+                discretize(&target, &remove_first),
+                discretize(&target, &pitch_only),
+            ]
+            .into_iter()
+            .chain(
+                [0.25, 0.5, 1.0]
+                    .into_iter()
+                    .map(|f| discretize_smoothed(&target, &ctx.params, f * ell)),
             );
-            if (over(&b), b.deviation) < (over(&a), a.deviation) {
-                b
-            } else {
-                a
+            for cand in fallbacks {
+                if (over(&cand), cand.deviation) < (over(&best), best.deviation) {
+                    best = cand;
+                }
             }
         }
+        best
     };
     let r = lim.die_radius_mm;
     // Steps, keeping the roll axis in range where it is limited.
@@ -981,6 +998,7 @@ mod tests {
                 sharp: 20f64.to_radians(),
                 min_bend: 0.1f64.to_radians(),
                 refine: false,
+                split_first: true,
             },
         );
         let c = &d.corners;
