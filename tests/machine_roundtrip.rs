@@ -4,6 +4,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use wireart::bend::clearance::body_hits;
 use wireart::bend::{plan, PlanOptions};
 use wireart::geom::Point3;
 use wireart::machine::{compare, emit, parse, simulate_text, Profile, SimOptions};
@@ -27,6 +28,7 @@ fn random_polyline(rng: &mut ChaCha8Rng, n: usize) -> Vec<Point3> {
 #[test]
 fn random_polylines_round_trip_within_the_plan_deviation() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut body_total = 0;
     for name in ["grbl", "marlin"] {
         let profile = Profile::load(name).unwrap();
         for _ in 0..3 {
@@ -50,6 +52,24 @@ fn random_polylines_round_trip_within_the_plan_deviation() {
                 let prog = emit(w, i + 1, bp.wires.len(), &profile).unwrap().to_text();
                 parse(&prog, &profile).unwrap();
                 let r = simulate_text(&prog, &profile, &SimOptions::default()).unwrap();
+                // The planner's body-clearance check names the bends the simulator finds.
+                let lim = profile.limits();
+                let predicted: Vec<usize> = body_hits(
+                    &w.steps,
+                    lim.die_radius_mm,
+                    lim.head_depth_mm,
+                    lim.wire_diameter_mm,
+                )
+                .iter()
+                .map(|h| h.step)
+                .collect();
+                let simulated = r
+                    .collisions
+                    .iter()
+                    .filter(|c| c.kind == "machine_body")
+                    .count();
+                assert_eq!(predicted.len(), simulated, "{name} wire {}", i + 1);
+                body_total += simulated;
                 let c = compare(&r, w);
                 assert!(c.max_bend_error_deg < 0.1, "{name}: {c:?}");
                 assert!(
@@ -68,4 +88,6 @@ fn random_polylines_round_trip_within_the_plan_deviation() {
             }
         }
     }
+    // (19 with this seed: the comparison above is not vacuous.)
+    assert!(body_total > 0);
 }

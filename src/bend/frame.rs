@@ -79,11 +79,35 @@ pub fn both_ways(roll_deg: f64, bend_deg: f64) -> (f64, f64, bool) {
 /// of each of `arc_segments` (≥ 1) equal pieces of its arc. With R = 0 a bend is a sharp corner
 /// and adds no points. This is the convention's definition; the simulator adds the machine.
 pub fn form(steps: &[Step], r_mm: f64, arc_segments: usize) -> Vec<Point3> {
+    walk(steps, r_mm, arc_segments, |_, _| {})
+}
+
+/// The die at a bend of the walk: where the wire is and which way it heads.
+#[derive(Debug, Clone, Copy)]
+pub struct AtBend {
+    /// Index of the step whose bend this is.
+    pub step: usize,
+    /// The point at the die (the end of the step's feed).
+    pub p: Point3,
+    /// Local +X: the heading of the wire leaving the head.
+    pub x: Vec3,
+    /// Local +Y (after the step's roll): a +θ bend turns toward it.
+    pub y: Vec3,
+}
+
+/// The walk of [`form`], calling `at_bend(formed, die)` before each bend with the points formed
+/// so far (the part already past the die, ending at the die) and the frame the bend acts in.
+pub fn walk(
+    steps: &[Step],
+    r_mm: f64,
+    arc_segments: usize,
+    mut at_bend: impl FnMut(&[Point3], &AtBend),
+) -> Vec<Point3> {
     let mut p = Point3::origin();
     let (mut x, mut y, mut z) = (Vec3::x(), Vec3::y(), Vec3::z());
     let mut out = vec![p];
     let n = arc_segments.max(1);
-    for s in steps {
+    for (k, s) in steps.iter().enumerate() {
         // Feed along the heading.
         if s.feed_mm != 0.0 {
             p += x * s.feed_mm;
@@ -98,6 +122,7 @@ pub fn form(steps: &[Step], r_mm: f64, arc_segments: usize) -> Vec<Point3> {
         // Bend: turn about +Z by θ on a circle of radius R whose centre is on the ±Y side.
         let th = s.bend_deg.to_radians();
         if th != 0.0 {
+            at_bend(&out, &AtBend { step: k, p, x, y });
             let side = y * th.signum();
             if r_mm > 0.0 {
                 for k in 1..=n {

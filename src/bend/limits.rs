@@ -142,6 +142,8 @@ pub struct MachineLimits {
     pub tail_mm: f64,
     /// Springback model of the wire material.
     pub springback: Springback,
+    /// How far the bend head stands out of the machine body (behind the die face), mm.
+    pub head_depth_mm: f64,
 }
 
 #[cfg(test)]

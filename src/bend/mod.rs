@@ -3,6 +3,7 @@
 //!
 //! The bending frame is documented once, in [`frame`]. The stage is [`plan()`].
 
+pub mod clearance;
 pub(crate) mod discretize;
 pub mod frame;
 pub mod limits;

@@ -14,6 +14,7 @@
 //! What cannot be fixed is a violation naming the wire and step: an error of the stage unless
 //! `allow_violations` is set, in which case it is written into the wire's warnings.
 
+use crate::bend::clearance;
 use crate::bend::discretize::{
     arclength, dedup, discretize, discretize_smoothed, Discretized, Params,
 };
@@ -353,6 +354,45 @@ fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Plann
                 format!("planned from the other end of the path: from its start, {first}"),
             );
         }
+    }
+    // Bends that swing the formed part into the machine body: feeding the path from its other
+    // end forms it in the other order, and often clears the body where this order does not.
+    let hits = |p: &Planned| {
+        clearance::body_hits(
+            &p.wire.steps,
+            ctx.limits.die_radius_mm,
+            ctx.limits.head_depth_mm,
+            ctx.limits.wire_diameter_mm,
+        )
+    };
+    let mut body = hits(&planned);
+    if !body.is_empty() {
+        let rev = plan_piece(ctx, &piece.reversed());
+        let rev_body = hits(&rev);
+        if rev_body.len() < body.len()
+            && rev.violations.len() <= planned.violations.len()
+            && rev.wire.deviation_mm <= planned.wire.deviation_mm.max(ctx.opts.tolerance_mm)
+        {
+            let note = format!(
+                "planned from the other end of the path: {} bend(s) swing the formed wire into                  the machine body from there, {} from its start",
+                rev_body.len(),
+                body.len()
+            );
+            planned = rev;
+            planned.wire.warnings.insert(0, note);
+            body = rev_body;
+        }
+    }
+    if let Some(first) = body.first() {
+        let deepest = body.iter().map(|h| h.depth_mm).fold(0.0, f64::max);
+        planned.wire.warnings.push(format!(
+            "{} bend(s) swing the formed wire into the machine body (first at step {}, up to \
+             {deepest:.1} mm past the body's face {} mm behind the die): bend by hand there, \
+             or split the path",
+            body.len(),
+            first.step + 1,
+            ctx.limits.head_depth_mm
+        ));
     }
     let stock = ctx.limits.stock_length_mm;
     if planned.wire.cut_length_mm > stock && depth < 8 {
@@ -730,6 +770,7 @@ mod tests {
             grip_mm: 30.0,
             tail_mm: 10.0,
             springback: Springback::Linear { a: 1.06, b: 2.0 },
+            head_depth_mm: 15.0,
         }
     }
 
@@ -828,6 +869,47 @@ mod tests {
     }
 
     #[test]
+    fn a_hook_is_fed_short_end_first_to_clear_the_body() {
+        // 60 mm, a 135° bend, 10 mm: fed from the long end, the bend swings the 60 mm leg to
+        // m_x ≈ −60·cos 45° ≈ −42 mm, deep into a body 15 mm behind the die; fed from the short
+        // end only 10 mm is formed at the bend (m_x ≈ −7 mm).
+        let a = 135f64.to_radians();
+        let hook = [
+            [0.0, 0.0, 0.0],
+            [60.0, 0.0, 0.0],
+            [60.0 + 10.0 * a.cos(), 10.0 * a.sin(), 0.0],
+        ];
+        let p = plan(&set(vec![path(&hook)]), &opts(60.0), &limits(0.0)).unwrap();
+        let w = &p.wires[0];
+        assert!(
+            w.warnings[0].starts_with("planned from the other end"),
+            "{:?}",
+            w.warnings
+        );
+        assert!(!w
+            .warnings
+            .iter()
+            .any(|m| m.contains("into the machine body (first")));
+        assert!((w.steps[0].feed_mm - 10.0).abs() < 1e-3, "{:?}", w.steps);
+        // With no room behind the die either way, the plan says which bend hits.
+        let mut tight = limits(0.0);
+        tight.head_depth_mm = 0.5;
+        let long = [
+            [0.0, 0.0, 0.0],
+            [60.0, 0.0, 0.0],
+            [60.0 + 60.0 * a.cos(), 60.0 * a.sin(), 0.0],
+        ];
+        let p = plan(&set(vec![path(&long)]), &opts(60.0), &tight).unwrap();
+        assert!(
+            p.wires[0].warnings.iter().any(|m| m.starts_with(
+                "1 bend(s) swing the formed wire into the machine body (first at step 1"
+            )),
+            "{:?}",
+            p.wires[0].warnings
+        );
+    }
+
+    #[test]
     fn square_closes_on_itself() {
         let sq = [
             [0.0, 0.0, 0.0],
@@ -921,8 +1003,13 @@ mod tests {
             let mut rev = pts.clone();
             rev.reverse();
             let o = opts(100.0);
-            let a = plan(&set(vec![path(&pts)]), &o, &limits(2.8)).unwrap();
-            let b = plan(&set(vec![path(&rev)]), &o, &limits(2.8)).unwrap();
+            // No machine body: the body check would itself pick the end to feed first.
+            let lim = MachineLimits {
+                head_depth_mm: f64::INFINITY,
+                ..limits(2.8)
+            };
+            let a = plan(&set(vec![path(&pts)]), &o, &lim).unwrap();
+            let b = plan(&set(vec![path(&rev)]), &o, &lim).unwrap();
             let (a, b) = (&a.wires[0], &b.wires[0]);
             assert!(
                 (a.developed_length_mm - b.developed_length_mm).abs() < 3e-4,

@@ -557,6 +557,7 @@ impl Profile {
             grip_mm: self.wire.grip_mm,
             tail_mm: self.wire.tail_mm,
             springback: self.springback(),
+            head_depth_mm: self.bending.head_depth_mm,
         }
     }
 
