@@ -77,12 +77,7 @@ mod tests {
     use super::*;
 
     fn step(feed: f64, rot: f64, bend: f64) -> Step {
-        Step {
-            feed_mm: feed,
-            rotate_deg: rot,
-            bend_deg: bend,
-            commanded_bend_deg: bend,
-        }
+        Step::uncompensated(feed, rot, bend)
     }
 
     #[test]

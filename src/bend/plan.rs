@@ -20,6 +20,18 @@ pub struct Step {
     pub commanded_bend_deg: f64,
 }
 
+impl Step {
+    /// A step commanded exactly as it should form (no springback compensation).
+    pub fn uncompensated(feed_mm: f64, rotate_deg: f64, bend_deg: f64) -> Step {
+        Step {
+            feed_mm,
+            rotate_deg,
+            bend_deg,
+            commanded_bend_deg: bend_deg,
+        }
+    }
+}
+
 /// A point where a wire passes through a network node shared with another wire (or with
 /// itself): where pieces are joined in assembly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
