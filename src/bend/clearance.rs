@@ -24,6 +24,9 @@ use crate::geom::Point3;
 /// Arc pieces per bend when forming the part for the check (as the simulator samples ~5°).
 const ARC_SEGMENTS: usize = 24;
 
+/// Points per bounding-sphere chunk of the formed part.
+const CHUNK: usize = 64;
+
 /// A bend that sweeps the formed part into the machine body.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BodyHit {
@@ -52,16 +55,40 @@ fn least_mx(q: &Point3, at: &AtBend, c_deg: f64, r_die: f64) -> f64 {
 
 /// The bends of `steps` (die radius `r_die`, commanded angles swept) that swing the formed
 /// part deeper than `head_depth + diameter/2` behind the die face.
+///
+/// The formed part is rigid, so its points are grouped in chunks of [`CHUNK`] with a bounding
+/// sphere (centre c, radius ρ) computed once: a chunk whose centre's least m_x is at least
+/// −limit + ρ cannot reach the body, and its points are not checked one by one (a point is
+/// within ρ of c, and the sweep moves both rigidly, so its m_x is within ρ of c's).
 pub fn body_hits(steps: &[Step], r_die: f64, head_depth: f64, diameter: f64) -> Vec<BodyHit> {
     let limit = head_depth + 0.5 * diameter;
     let mut hits = Vec::new();
+    let mut chunks: Vec<(Point3, f64)> = Vec::new();
     walk(steps, r_die, ARC_SEGMENTS, |formed, at| {
         let c = steps[at.step].commanded_bend_deg;
         let c = if c == 0.0 { steps[at.step].bend_deg } else { c };
-        let least = formed
-            .iter()
-            .map(|q| least_mx(q, at, c, r_die))
-            .fold(f64::INFINITY, f64::min);
+        while (chunks.len() + 1) * CHUNK <= formed.len() {
+            let pts = &formed[chunks.len() * CHUNK..(chunks.len() + 1) * CHUNK];
+            let centre = Point3::from(
+                pts.iter()
+                    .fold(nalgebra::Vector3::zeros(), |a, q| a + q.coords)
+                    / CHUNK as f64,
+            );
+            let rad = pts.iter().map(|q| (q - centre).norm()).fold(0.0, f64::max);
+            chunks.push((centre, rad));
+        }
+        let mut least = f64::INFINITY;
+        for (k, (centre, rad)) in chunks.iter().enumerate() {
+            if least_mx(centre, at, c, r_die) - rad >= -limit {
+                continue;
+            }
+            for q in &formed[k * CHUNK..(k + 1) * CHUNK] {
+                least = least.min(least_mx(q, at, c, r_die));
+            }
+        }
+        for q in &formed[chunks.len() * CHUNK..] {
+            least = least.min(least_mx(q, at, c, r_die));
+        }
         if least < -limit {
             hits.push(BodyHit {
                 step: at.step,

@@ -117,6 +117,47 @@ struct Work<'a> {
     sharp: Vec<bool>,
     /// Sampling step.
     h: f64,
+    /// Bounding spheres (centre, radius) of the target's segments in runs of [`RUN`]: run k
+    /// holds segments k·RUN .. (k+1)·RUN, i.e. target points k·RUN ..= (k+1)·RUN.
+    runs: Vec<(Point3, f64)>,
+}
+
+/// Target segments per bounding sphere in [`Work::target_distance`].
+const RUN: usize = 16;
+
+impl Work<'_> {
+    /// Distance from `x` to the target's segments `lo .. hi−1` (points `lo..hi`; the point
+    /// itself when `hi = lo + 1`). Exact: whole runs inside the range are visited nearest
+    /// bound first and skipped once their bound |x − c| − ρ is no better than the best so far.
+    fn target_distance(&self, x: &Point3, lo: usize, hi: usize) -> f64 {
+        let t = self.target;
+        if hi <= lo + 1 {
+            return (x - t[lo]).norm();
+        }
+        let seg = |i: usize| point_segment_distance(x, &t[i], &t[i + 1]);
+        let first_run = lo.div_ceil(RUN);
+        let end_run = (hi - 1) / RUN; // runs [first_run, end_run) lie inside
+        let mut best = f64::INFINITY;
+        if first_run >= end_run {
+            return (lo..hi - 1).map(seg).fold(best, f64::min);
+        }
+        for i in (lo..first_run * RUN).chain(end_run * RUN..hi - 1) {
+            best = best.min(seg(i));
+        }
+        let mut order: Vec<(f64, usize)> = (first_run..end_run)
+            .map(|k| ((x - self.runs[k].0).norm() - self.runs[k].1, k))
+            .collect();
+        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        for (bound, k) in order {
+            if bound >= best {
+                break;
+            }
+            for i in k * RUN..(k + 1) * RUN {
+                best = best.min(seg(i));
+            }
+        }
+        best
+    }
 }
 
 impl<'a> Work<'a> {
@@ -210,6 +251,19 @@ impl<'a> Work<'a> {
         corner_w.dedup();
         (
             Work {
+                runs: target
+                    .chunks(RUN)
+                    .enumerate()
+                    .filter(|(k, _)| (k + 1) * RUN < n)
+                    .map(|(k, _)| {
+                        let pts = &target[k * RUN..=(k + 1) * RUN];
+                        let c =
+                            pts.iter().fold(Vec3::zeros(), |a, q| a + q.coords) / pts.len() as f64;
+                        let c = Point3::from(c);
+                        let r = pts.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
+                        (c, r)
+                    })
+                    .collect(),
                 target,
                 target_s: ts,
                 pts,
@@ -618,17 +672,9 @@ fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> (f64, usize, f64
     let ts = &w.target_s;
     let lo = ts.partition_point(|&v| v < lo_s).saturating_sub(1);
     let hi = (ts.partition_point(|&v| v <= hi_s) + 1).min(ts.len());
-    let tgt = &w.target[lo..hi];
     let mut back = 0.0f64;
     for x in &samples {
-        let d = if tgt.len() == 1 {
-            (x - tgt[0]).norm()
-        } else {
-            tgt.windows(2)
-                .map(|t| point_segment_distance(x, &t[0], &t[1]))
-                .fold(f64::INFINITY, f64::min)
-        };
-        back = back.max(d);
+        back = back.max(w.target_distance(x, lo, hi));
     }
     (worst.0.max(back), worst.1, worst.0)
 }
@@ -1040,6 +1086,44 @@ mod tests {
         let d = discretize_smoothed(&line, &p, 7.6);
         assert!(d.deviation < 1e-6, "{}", d.deviation);
         assert_eq!(d.corners.len(), 2);
+    }
+
+    #[test]
+    fn target_distance_by_runs_equals_the_brute_force_minimum() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        // A random walk that doubles back on itself, so far runs matter.
+        let mut p = Point3::origin();
+        let mut v = vec![p];
+        for _ in 0..300 {
+            p += Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-0.2..0.2),
+            ) * 3.0;
+            v.push(p);
+        }
+        let t = dedup(&v, 1e-9);
+        let (w, _) = Work::new(&t, &params(2.8));
+        assert!(w.runs.len() > 10);
+        for _ in 0..200 {
+            let x = Point3::new(
+                rng.random_range(-30.0..30.0),
+                rng.random_range(-30.0..30.0),
+                rng.random_range(-5.0..5.0),
+            );
+            let lo = rng.random_range(0..t.len() - 1);
+            let hi = rng.random_range(lo + 1..=t.len());
+            let brute = if hi == lo + 1 {
+                (x - t[lo]).norm()
+            } else {
+                t[lo..hi]
+                    .windows(2)
+                    .map(|s| point_segment_distance(&x, &s[0], &s[1]))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            assert_eq!(w.target_distance(&x, lo, hi), brute, "{lo}..{hi}");
+        }
     }
 
     #[test]
