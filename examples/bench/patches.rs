@@ -1,5 +1,5 @@
-//! Benchmark section `patches`: the Coons-patch fit alone (1,500 Adam iterations on 4,096
-//! points with `sphere24`), then the whole method per model with its evaluation (6-view IoU
+//! Benchmark section `patches`: the Coons-patch fit alone per model (1,500 Adam iterations
+//! on 4,096 points with `sphere24`), then the whole method per model with its evaluation (6-view IoU
 //! mean and std, Hu distance, curves). Networks are written to `target/bench-patches/`.
 
 use super::table::{Bench, Row};
@@ -33,12 +33,13 @@ fn cpu_ms() -> f64 {
 pub fn run(bench: &mut Bench) {
     let files = bench.model_files();
     let only: Option<String> = std::env::var("PATCHES_MODELS").ok();
-    // 1. The fit alone on the first model (spot when present).
-    if let Some(path) = files
-        .iter()
-        .find(|p| p.ends_with("spot.obj"))
-        .or(files.first())
-    {
+    let wanted = |path: &std::path::Path| {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        only.as_deref()
+            .is_none_or(|o| o.split(',').any(|m| name.starts_with(m)))
+    };
+    // 1. The fit alone (sphere24, 1,500 iterations, 4,096 points) on every model.
+    for path in files.iter().filter(|p| wanted(p)) {
         if let Ok(loaded) = wireart::mesh::load(path) {
             let mesh = loaded.mesh;
             let parts = input::parts(&mesh, 0.05);
@@ -82,15 +83,9 @@ pub fn run(bench: &mut Bench) {
     // 2. The whole method per model, then eval.
     let out_dir = std::path::Path::new("target/bench-patches");
     let _ = std::fs::create_dir_all(out_dir);
-    for path in files {
+    for path in files.iter().filter(|p| wanted(p)) {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        if only
-            .as_deref()
-            .is_some_and(|o| !o.split(',').any(|m| name.starts_with(m)))
-        {
-            continue;
-        }
-        let mesh = match wireart::mesh::load(&path) {
+        let mesh = match wireart::mesh::load(path) {
             Ok(l) => l.mesh,
             Err(e) => {
                 eprintln!("patches: {e}");
