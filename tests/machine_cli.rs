@@ -31,6 +31,7 @@ fn chair(profile: &Profile) -> WirePlan {
     let arc = r * std::f64::consts::FRAC_PI_2;
     let dev = r / std::f64::consts::FRAC_1_SQRT_2 - r;
     WirePlan {
+        start: None,
         mm_per_unit: 1.0,
         bend_radius_mm: r,
         target_mm: vec![

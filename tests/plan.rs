@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use wireart::bend::BendPlan;
+use wireart::machine::{compare, emit, simulate_text, Profile, SimOptions};
 
 fn wireart(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_wireart"))
@@ -204,7 +205,23 @@ fn example_models_plan_for_the_3d_profiles() {
             assert!(o.status.success(), "{m} {p}: {}", stderr(&o));
             let plan = BendPlan::read(&d.join(&out)).unwrap();
             assert!(!plan.wires.is_empty());
+            let profile = Profile::load(p).unwrap();
             for (i, w) in plan.wires.iter().enumerate() {
+                // The simulated machine forms the wire within the plan's deviation + 0.05 mm
+                // (cube wire 10 at 150 mm once came out 3.927 mm off against a planned 3.795:
+                // the least-squares alignment is not the least-largest-distance one).
+                let prog = emit(w, i + 1, plan.wires.len(), &profile)
+                    .unwrap()
+                    .to_text();
+                let rep = simulate_text(&prog, &profile, &SimOptions::default()).unwrap();
+                let c = compare(&rep, w);
+                assert!(
+                    c.deviation_mm <= w.deviation_mm + 0.05,
+                    "{m} {p} wire {}: simulated {} vs planned {}",
+                    i + 1,
+                    c.deviation_mm,
+                    w.deviation_mm
+                );
                 assert_eq!(w.steps.last().unwrap().bend_deg, 0.0);
                 let sum: f64 = w
                     .steps

@@ -36,6 +36,7 @@ fn program(profile: &str, flat: bool) -> String {
         step(22.0, 0.0, 0.0),
     ];
     let wire = WirePlan {
+        start: None,
         mm_per_unit: 1.0,
         bend_radius_mm: 2.8,
         target_mm: vec![[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]],

@@ -43,6 +43,7 @@ fn helix(p: &Profile, bends: usize) -> WirePlan {
         commanded_bend_deg: 0.0,
     });
     WirePlan {
+        start: None,
         mm_per_unit: 1.0,
         bend_radius_mm: p.bending.die_radius_mm,
         target_mm: vec![],

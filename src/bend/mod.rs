@@ -12,5 +12,5 @@ pub mod planner;
 pub(crate) mod steps;
 
 pub use limits::{MachineLimits, Springback};
-pub use plan::{BendPlan, Joint, Step, WirePlan};
+pub use plan::{BendPlan, Joint, StartFrame, Step, WirePlan};
 pub use planner::{plan, PlanError, PlanOptions, Violation};

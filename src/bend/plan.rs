@@ -32,6 +32,20 @@ impl Step {
     }
 }
 
+/// Where a wire's bending frame starts, in the target's coordinates (mm): the planned wire is
+/// [`crate::bend::frame::form`] of the steps mapped by p ↦ origin + p_x·x + p_y·y + p_z·(x × y).
+/// The simulator's `--compare` tries this pose next to its own rigid alignment.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartFrame {
+    /// The first-fed end of the wire.
+    pub origin_mm: [f64; 3],
+    /// The heading of the first straight (the frame's +X), a unit vector.
+    pub x: [f64; 3],
+    /// The frame's +Y before the first roll, a unit vector.
+    pub y: [f64; 3],
+}
+
 /// A point where a wire passes through a network node shared with another wire (or with
 /// itself): where pieces are joined in assembly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -63,6 +77,9 @@ pub struct WirePlan {
     pub deviation_mm: f64,
     /// What the planner could not do or changed.
     pub warnings: Vec<String>,
+    /// Where the bending frame starts in the target's coordinates (absent in older plans).
+    #[serde(default)]
+    pub start: Option<StartFrame>,
     /// The bending sequence.
     pub steps: Vec<Step>,
     /// Junctions with other wires.
@@ -164,6 +181,23 @@ impl BendPlan {
             } else {
                 "\n      ],\n"
             });
+            if let Some(f) = &w.start {
+                let v = |a: &[f64; 3]| {
+                    format!(
+                        "[{}, {}, {}]",
+                        fixed(a[0], 6),
+                        fixed(a[1], 6),
+                        fixed(a[2], 6)
+                    )
+                };
+                let _ = writeln!(
+                    o,
+                    "      \"start\": {{\"origin_mm\": {}, \"x\": {}, \"y\": {}}},",
+                    point(&f.origin_mm),
+                    v(&f.x),
+                    v(&f.y)
+                );
+            }
             o.push_str("      \"steps\": [");
             for (i, s) in w.steps.iter().enumerate() {
                 o.push_str(if i == 0 { "\n        " } else { ",\n        " });
@@ -329,6 +363,11 @@ mod tests {
                 cut_length_mm: 156.3947,
                 deviation_mm: 1.1598,
                 warnings: vec!["a \"quoted\" warning".into()],
+                start: Some(StartFrame {
+                    origin_mm: [0.0, 0.0, 0.0],
+                    x: [0.6, 0.8, 0.0],
+                    y: [-0.8, 0.6, 0.0],
+                }),
                 steps: vec![
                     Step {
                         feed_mm: 27.2,

@@ -20,8 +20,8 @@ use crate::bend::discretize::{
 };
 use crate::bend::frame::arc_length;
 use crate::bend::limits::MachineLimits;
-use crate::bend::plan::{round_to, BendPlan, Joint, Step, WirePlan};
-use crate::bend::steps::{steps, RollRule};
+use crate::bend::plan::{round_to, BendPlan, Joint, StartFrame, Step, WirePlan};
+use crate::bend::steps::{start_frame, steps, RollRule};
 use crate::geom::{is_finite, Aabb, Point3, Vec3};
 use crate::paths::PathSet;
 use std::collections::BTreeMap;
@@ -374,7 +374,8 @@ fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Plann
             && rev.wire.deviation_mm <= planned.wire.deviation_mm.max(ctx.opts.tolerance_mm)
         {
             let note = format!(
-                "planned from the other end of the path: {} bend(s) swing the formed wire into                  the machine body from there, {} from its start",
+                "planned from the other end of the path: {} bend(s) swing the formed wire into \
+                 the machine body from there, {} from its start",
                 rev_body.len(),
                 body.len()
             );
@@ -702,8 +703,15 @@ fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
             commanded_bend_deg: round_to(s.commanded_bend_deg, 3),
         })
         .collect();
+    let (fx, fy) = start_frame(&d.corners, &st[0]);
+    let unit = |v: Vec3| [round_to(v.x, 6), round_to(v.y, 6), round_to(v.z, 6)];
     Planned {
         wire: WirePlan {
+            start: Some(StartFrame {
+                origin_mm: arr4(&d.corners[0]),
+                x: unit(fx),
+                y: unit(fy),
+            }),
             mm_per_unit: ctx.mm_per_unit,
             bend_radius_mm: round_to(r, 4),
             target_mm: piece.points.iter().map(arr4).collect(),
@@ -907,6 +915,39 @@ mod tests {
             "{:?}",
             p.wires[0].warnings
         );
+    }
+
+    #[test]
+    fn the_start_frame_maps_the_formed_wire_onto_its_target() {
+        // With a sharp die (R = 0) the formed wire is the corner polyline: mapped by the plan's
+        // start frame its points lie within the plan's deviation of the target, however the
+        // path lies in space (a wrong frame puts them tens of mm off).
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..8 {
+            let pts = random_polyline(&mut rng);
+            let p = plan(&set(vec![path(&pts)]), &opts(100.0), &limits(0.0)).unwrap();
+            let w = &p.wires[0];
+            let f = w.start.expect("a start frame");
+            let (x, y) = (Vec3::from(f.x), Vec3::from(f.y));
+            let z = x.cross(&y);
+            let o = Point3::from(f.origin_mm);
+            let formed: Vec<Point3> = form(&w.steps, 0.0, 1)
+                .iter()
+                .map(|q| o + x * q.x + y * q.y + z * q.z)
+                .collect();
+            let target: Vec<Point3> = w.target_mm.iter().map(|&q| Point3::from(q)).collect();
+            for q in &formed {
+                let d = target
+                    .windows(2)
+                    .map(|t| crate::geom::point_segment_distance(q, &t[0], &t[1]))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    d <= w.deviation_mm + 2e-3,
+                    "a formed corner is {d} mm from the target (deviation {})",
+                    w.deviation_mm
+                );
+            }
+        }
     }
 
     #[test]

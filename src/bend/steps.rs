@@ -101,6 +101,27 @@ pub(crate) fn steps(corners: &[Point3], r: f64, rule: RollRule) -> (Vec<Step>, u
     (out, steered)
 }
 
+/// The frame the steps of `corners` start in, in the corners' coordinates: +X along the first
+/// straight, and +Y such that the first step's roll (`first.rotate_deg`) brings +Z onto the
+/// first bend's plane normal n = d_0 × d_1 (−n for a negative bend), as [`steps`] chose it:
+/// Z_0 = rotate(±n, d_0, −φ_1), Y_0 = Z_0 × X_0. Without a bend any perpendicular will do.
+pub(crate) fn start_frame(corners: &[Point3], first: &Step) -> (Vec3, Vec3) {
+    let x = (corners[1] - corners[0]).normalize();
+    let z0 = if corners.len() > 2 && first.bend_deg != 0.0 {
+        let cross = x.cross(&(corners[2] - corners[1]).normalize());
+        let n = if cross.norm() > 1e-12 {
+            cross.normalize()
+        } else {
+            any_perpendicular(&x)
+        };
+        let z1 = if first.bend_deg < 0.0 { -n } else { n };
+        rotate_about(&z1, &x, -first.rotate_deg.to_radians())
+    } else {
+        any_perpendicular(&x)
+    };
+    (x, z0.cross(&x))
+}
+
 /// Rodrigues' rotation of `v` about unit axis `k` by `a` radians.
 fn rotate_about(v: &Vec3, k: &Vec3, a: f64) -> Vec3 {
     let (s, c) = a.sin_cos();

@@ -1186,6 +1186,7 @@ mod tests {
 
     fn wire(steps: Vec<Step>) -> WirePlan {
         WirePlan {
+            start: None,
             mm_per_unit: 1.0,
             bend_radius_mm: 2.8,
             target_mm: vec![[0.0; 3], [1.0, 0.0, 0.0]],

@@ -836,25 +836,42 @@ pub fn compare(report: &SimReport, plan: &WirePlan) -> Comparison {
         }
     }
     // 3. Largest distances both ways, at query points `step` apart and every vertex.
-    let moved: Vec<Point3> = formed
-        .iter()
-        .map(|p| Point3::from(r * p.coords + t))
-        .collect();
     let queries = |pts: &[Point3]| -> Vec<Point3> {
         let mut q: Vec<Point3> = spatial::pieces(pts, step).iter().map(|pc| pc.a).collect();
         q.extend_from_slice(pts);
         q
     };
-    let f2t = queries(&moved)
-        .iter()
-        .map(|q| tree.nearest(q).map_or(f64::INFINITY, |x| x.0))
-        .fold(0.0, f64::max);
-    let ftree = Nearest::new(spatial::pieces(&moved, piece));
-    let t2f = queries(&target)
-        .iter()
-        .map(|q| ftree.nearest(q).map_or(f64::INFINITY, |x| x.0))
-        .fold(0.0, f64::max);
-    let rms = best_rms;
+    let largest = |r: &Matrix3<f64>, t: &Vec3| -> (f64, f64) {
+        let moved: Vec<Point3> = formed
+            .iter()
+            .map(|p| Point3::from(r * p.coords + t))
+            .collect();
+        let f2t = queries(&moved)
+            .iter()
+            .map(|q| tree.nearest(q).map_or(f64::INFINITY, |x| x.0))
+            .fold(0.0, f64::max);
+        let ftree = Nearest::new(spatial::pieces(&moved, piece));
+        let t2f = queries(&target)
+            .iter()
+            .map(|q| ftree.nearest(q).map_or(f64::INFINITY, |x| x.0))
+            .fold(0.0, f64::max);
+        (f2t, t2f)
+    };
+    let (mut f2t, mut t2f) = largest(&r, &t);
+    let mut rms = best_rms;
+    // 4. The plan's own pose of the wire, when it records one: least squares (above) is not
+    //    least largest distance, so for a wire far from its target that pose can be better.
+    if let Some(f) = &plan.start {
+        let x = Vec3::from(f.x);
+        let y = Vec3::from(f.y);
+        let rs = Matrix3::from_columns(&[x, y, x.cross(&y)]);
+        let ts = Vec3::from(f.origin_mm);
+        let (a2, b2) = largest(&rs, &ts);
+        if a2.max(b2) < f2t.max(t2f) {
+            (f2t, t2f) = (a2, b2);
+            rms = rms_of(&rs, &ts);
+        }
+    }
     cmp.formed_to_target_mm = f2t;
     cmp.target_to_formed_mm = t2f;
     cmp.deviation_mm = f2t.max(t2f);
@@ -1132,6 +1149,7 @@ mod tests {
 
     fn plan_of(steps: Vec<Step>, target: Vec<[f64; 3]>, developed: f64) -> WirePlan {
         WirePlan {
+            start: None,
             mm_per_unit: 1.0,
             bend_radius_mm: 2.8,
             target_mm: target,

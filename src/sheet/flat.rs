@@ -807,6 +807,7 @@ mod tests {
         });
         let dev = (n + 1) as f64 * feed + n as f64 * r * FRAC_PI_2;
         WirePlan {
+            start: None,
             mm_per_unit: 1.0,
             bend_radius_mm: r,
             target_mm: vec![],

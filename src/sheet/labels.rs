@@ -180,6 +180,7 @@ mod tests {
 
     fn wire(joints: Vec<Joint>) -> WirePlan {
         WirePlan {
+            start: None,
             mm_per_unit: 1.0,
             bend_radius_mm: 5.0,
             target_mm: vec![[0.0; 3], [10.0, 0.0, 0.0]],

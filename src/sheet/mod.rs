@@ -283,6 +283,7 @@ mod tests {
             Err(SheetError::EmptyPlan { .. })
         ));
         let w = WirePlan {
+            start: None,
             mm_per_unit: 1.0,
             bend_radius_mm: 1.0,
             target_mm: vec![[1.0; 3], [1.0; 3]],
@@ -322,6 +323,7 @@ mod tests {
     fn bend_points_sit_on_the_corners() {
         // An L: 30 mm along x, a 90° corner, 20 mm along y; die radius 5.
         let w = WirePlan {
+            start: None,
             mm_per_unit: 1.0,
             bend_radius_mm: 5.0,
             target_mm: vec![[0.0, 0.0, 0.0], [30.0, 0.0, 0.0], [30.0, 20.0, 0.0]],

@@ -78,6 +78,7 @@ pub fn wire(pts: &[P], r: f64) -> WirePlan {
     let dev: f64 =
         steps.iter().map(|s| s.feed_mm).sum::<f64>() + theta.iter().map(|t| r * t).sum::<f64>();
     WirePlan {
+        start: None,
         mm_per_unit: 1.0,
         bend_radius_mm: r,
         target_mm: pts.to_vec(),
