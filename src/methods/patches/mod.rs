@@ -224,6 +224,19 @@ pub fn generate(
         Template::concat(&templates)
     };
 
+    let mut tri_vertices = Vec::new();
+    let mut tris = Vec::new();
+    for p in &parts {
+        for &f in &p.faces {
+            let k = tri_vertices.len();
+            for v in mesh.triangles[f] {
+                tri_vertices.push(norm.forward(&mesh.vertices[v]));
+            }
+            tris.push([k, k + 1, k + 2]);
+        }
+    }
+    target.triangles = Some((tri_vertices.clone(), tris.clone()));
+
     // 3–5. Stage weights, symmetry, fit.
     let sil = energy::silhouette::Silhouettes::new(&target);
     let visual = saliency::visual(&target, &sil);
@@ -261,17 +274,6 @@ pub fn generate(
             .collect()
     };
     let ends: Vec<(usize, usize)> = template.curves.iter().map(|c| (c[0], c[3])).collect();
-    let mut tri_vertices = Vec::new();
-    let mut tris = Vec::new();
-    for p in &parts {
-        for &f in &p.faces {
-            let k = tri_vertices.len();
-            for v in mesh.triangles[f] {
-                tri_vertices.push(norm.forward(&mesh.vertices[v]));
-            }
-            tris.push([k, k + 1, k + 2]);
-        }
-    }
     progress.start("trimming", 0);
     let trim_opts = trim::TrimOptions {
         curves: opts.curves,

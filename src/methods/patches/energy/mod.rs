@@ -46,6 +46,9 @@ pub struct Target {
     pub area: f64,
     /// k-d tree over `points`.
     pub tree: Tree,
+    /// The model's triangles (normalised vertices, index triples), when known: the outline
+    /// term then takes its outlines from them rather than from the point splat.
+    pub triangles: Option<(Vec<Point3>, Vec<[usize; 3]>)>,
 }
 
 impl Target {
@@ -59,6 +62,7 @@ impl Target {
             weight,
             area,
             tree,
+            triangles: None,
         }
     }
 }

@@ -10,8 +10,10 @@
 //!
 //! `E_out = (1/V) Σ_v (1/|Q_v|) Σ_{q ∈ Q_v} ‖q − π_v(w_{j(q)})‖²`,
 //!
-//! where `Q_v` are the boundary pixels (view-plane centres) of the target's splatted
-//! occupancy (Eq. 11, thresholded at ½), `w_j = Σ_k b_k(t_j) P_k` are samples of the
+//! where `Q_v` are the outline points of the model's silhouette: from its triangles when
+//! the target carries them (rendered at [`MESH_RES`] pixels, midpoints between set pixels and
+//! their unset 4-neighbours), else the boundary pixels of the target's splatted occupancy
+//! (Eq. 11, thresholded at ½), `w_j = Σ_k b_k(t_j) P_k` are samples of the
 //! boundary curves (cubic Bézier, Bernstein weights `b_k`), `π_v` the orthographic projection
 //! and `j(q)` the projected wire sample nearest to `q` (held fixed while differentiating, as
 //! for the 3D Chamfer term). Gradient: `∂E/∂w_j = (2 / V|Q_v|) Σ_{q: j(q) = j} (π_v(w_j) − q)`
@@ -22,6 +24,9 @@ use super::Target;
 use crate::eval::raster::{self, View};
 use crate::geom::{Point3, Vec3};
 use crate::methods::patches::coons::bernstein;
+
+/// Pixels per side of the outline images rendered from the model's triangles.
+pub const MESH_RES: usize = 128;
 
 /// Samples per boundary curve.
 pub const SAMPLES_PER_CURVE: usize = 12;
@@ -44,6 +49,9 @@ impl Outline {
     /// The outlines of `target` in the trimming views.
     pub fn new(target: &Target) -> Outline {
         let views = raster::trim_views();
+        if let Some((v, t)) = &target.triangles {
+            return Outline::from_triangles(views, v, t);
+        }
         let sil = Silhouettes::with_views(target, &views);
         let points = sil
             .views
@@ -69,6 +77,50 @@ impl Outline {
                                 (x as f64 + 0.5) / f.scale + f.origin.0,
                                 (y as f64 + 0.5) / f.scale + f.origin.1,
                             ));
+                        }
+                    }
+                }
+                q
+            })
+            .collect();
+        let bern = (0..SAMPLES_PER_CURVE)
+            .map(|s| bernstein(s as f64 / (SAMPLES_PER_CURVE - 1) as f64))
+            .collect();
+        Outline {
+            views,
+            points,
+            bern,
+        }
+    }
+
+    /// Outlines of the triangles `(vertices, triangles)` rendered at [`MESH_RES`] pixels
+    /// per side in `views` (frames fitted to the vertices): the midpoints between every set
+    /// pixel's centre and each unset 4-neighbour's.
+    fn from_triangles(views: Vec<View>, vertices: &[Point3], triangles: &[[usize; 3]]) -> Outline {
+        let n = MESH_RES as i64;
+        let points = views
+            .iter()
+            .map(|view| {
+                let frame = raster::Frame::fit(view, vertices, MESH_RES);
+                let img = raster::render_triangles(vertices, triangles, view, &frame);
+                let on = |x: i64, y: i64| {
+                    x >= 0 && y >= 0 && x < n && y < n && img.data[(y * n + x) as usize]
+                };
+                let mut q = Vec::new();
+                for y in 0..n {
+                    for x in 0..n {
+                        if !on(x, y) {
+                            continue;
+                        }
+                        for (dx, dy) in [(1i64, 0i64), (-1, 0), (0, 1), (0, -1)] {
+                            if !on(x + dx, y + dy) {
+                                q.push((
+                                    (x as f64 + 0.5 + 0.5 * dx as f64) / frame.scale
+                                        + frame.origin.0,
+                                    (y as f64 + 0.5 + 0.5 * dy as f64) / frame.scale
+                                        + frame.origin.1,
+                                ));
+                            }
                         }
                     }
                 }
@@ -219,6 +271,39 @@ mod tests {
             o.energy(x, &t.curves, &a, 1.0, &mut g)
         };
         testutil::check_against_differences(&t.controls, &grad, &value);
+        // From triangles: a box [-1, 1] × [-0.5, 0.5] × [-0.5, 0.5] seen from the top has its
+        // outline at |x| = 1 and |z| = 0.5, to within a pixel.
+        let corners: Vec<Point3> = (0..8)
+            .map(|i| {
+                Point3::new(
+                    if i & 1 == 0 { -1.0 } else { 1.0 },
+                    if i & 2 == 0 { -0.5 } else { 0.5 },
+                    if i & 4 == 0 { -0.5 } else { 0.5 },
+                )
+            })
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let tris: Vec<[usize; 3]> = quads
+            .iter()
+            .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
+            .collect();
+        let mut boxed = Target::new(target.points.clone(), target.normals.clone(), target.area);
+        boxed.triangles = Some((corners, tris));
+        let ob = Outline::new(&boxed);
+        let top = &ob.points[8];
+        assert!(top.len() > 100);
+        let px = 2.2 / MESH_RES as f64;
+        for &(x, y) in top {
+            let off = (x.abs() - 1.0).abs().min((y.abs() - 0.5).abs());
+            assert!(off < px, "({x}, {y}) off the box outline by {off}");
+        }
         // Wires on the outline score lower than wires shrunk inside it.
         let shrunk: Vec<Point3> = t
             .controls
