@@ -102,6 +102,20 @@ fn write_plan(dir: &Path, name: &str, profile: &str, wires: Vec<WirePlan>) -> St
     path.to_str().unwrap().to_string()
 }
 
+/// `wireart emit PLAN --profile PROFILE -o OUT EXTRA...`
+fn emit(plan: &str, profile: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "emit",
+        plan,
+        "--profile",
+        profile,
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    wireart(&args)
+}
+
 #[test]
 fn emit_then_simulate_reproduces_the_plan_on_every_profile() {
     let dir = tempfile::tempdir().unwrap();
@@ -119,14 +133,7 @@ fn emit_then_simulate_reproduces_the_plan_on_every_profile() {
             vec![wire.clone()],
         );
         let out = dir.path().join(format!("{name}.gcode"));
-        let o = wireart(&[
-            "emit",
-            &plan,
-            "--profile",
-            name,
-            "-o",
-            out.to_str().unwrap(),
-        ]);
+        let o = emit(&plan, name, &out, &[]);
         assert!(o.status.success(), "{}", stderr(&o));
         let report = dir.path().join(format!("{name}-report.json"));
         let obj = dir.path().join(format!("{name}.obj"));
@@ -174,14 +181,7 @@ fn without_compensation_the_deviation_shows_and_fails() {
     let p = Profile::load("grbl").unwrap();
     let plan = write_plan(dir.path(), "chair.json", "grbl", vec![chair(&p)]);
     let out = dir.path().join("chair.gcode");
-    let o = wireart(&[
-        "emit",
-        &plan,
-        "--profile",
-        "grbl",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = emit(&plan, "grbl", &out, &[]);
     assert!(o.status.success());
     // The material springs back less than the profile says: overbent wire.
     let o = wireart(&[
@@ -213,14 +213,7 @@ fn several_wires_go_to_a_directory_with_stable_bytes() {
         vec![chair(&p), chair(&p), chair(&p)],
     );
     let out = dir.path().join("out");
-    let o = wireart(&[
-        "emit",
-        &plan,
-        "--profile",
-        "grbl",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = emit(&plan, "grbl", &out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let names: Vec<String> = {
         let mut v: Vec<String> = std::fs::read_dir(&out)
@@ -235,24 +228,9 @@ fn several_wires_go_to_a_directory_with_stable_bytes() {
     assert!(second.starts_with("(wireart program: wire 2 of 3)\n"));
     // Existing output without --force is refused and left alone; with --force it is rewritten
     // to the same bytes.
-    let o = wireart(&[
-        "emit",
-        &plan,
-        "--profile",
-        "grbl",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = emit(&plan, "grbl", &out, &[]);
     assert_eq!(o.status.code(), Some(4));
-    let o = wireart(&[
-        "emit",
-        &plan,
-        "--profile",
-        "grbl",
-        "-o",
-        out.to_str().unwrap(),
-        "--force",
-    ]);
+    let o = emit(&plan, "grbl", &out, &["--force"]);
     assert!(o.status.success());
     assert_eq!(
         std::fs::read_to_string(out.join("wire-02.gcode")).unwrap(),
@@ -260,14 +238,7 @@ fn several_wires_go_to_a_directory_with_stable_bytes() {
     );
     // A single file cannot hold three wires.
     let f = dir.path().join("one.gcode");
-    let o = wireart(&[
-        "emit",
-        &plan,
-        "--profile",
-        "grbl",
-        "-o",
-        f.to_str().unwrap(),
-    ]);
+    let o = emit(&plan, "grbl", &f, &[]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("3 wires"));
     assert!(!f.exists());
@@ -289,14 +260,7 @@ fn a_planar_machine_refuses_a_3d_wire() {
     let p = Profile::load("planar").unwrap();
     let plan = write_plan(dir.path(), "chair.json", "planar", vec![chair(&p)]);
     let out = dir.path().join("chair.gcode");
-    let o = wireart(&[
-        "emit",
-        &plan,
-        "--profile",
-        "planar",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = emit(&plan, "planar", &out, &[]);
     assert_eq!(o.status.code(), Some(3));
     assert!(
         stderr(&o).contains("wire 1, step 2: roll of 90.000°"),
@@ -312,16 +276,7 @@ fn marlin_without_cold_extrusion_is_refused_like_the_firmware() {
     let p = Profile::load("marlin").unwrap();
     let plan = write_plan(dir.path(), "chair.json", "marlin", vec![chair(&p)]);
     let out = dir.path().join("chair.gcode");
-    assert!(wireart(&[
-        "emit",
-        &plan,
-        "--profile",
-        "marlin",
-        "-o",
-        out.to_str().unwrap()
-    ])
-    .status
-    .success());
+    assert!(emit(&plan, "marlin", &out, &[]).status.success());
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains("\nM302 P1\n"));
     let cold = dir.path().join("cold.gcode");
