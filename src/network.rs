@@ -229,6 +229,26 @@ impl WireNetwork {
         inc
     }
 
+    /// The fewest continuous wires that can cover each connected component without using a
+    /// curve twice (Euler): max(1, odd-degree nodes / 2) per component, in the order of
+    /// [`WireNetwork::components`].
+    pub fn euler_bounds(&self) -> Vec<usize> {
+        let deg = self.degrees();
+        self.components()
+            .iter()
+            .map(|comp| {
+                let mut odd: Vec<usize> = comp
+                    .iter()
+                    .flat_map(|&c| [self.curves[c].a, self.curves[c].b])
+                    .filter(|&v| deg[v] % 2 == 1)
+                    .collect();
+                odd.sort_unstable();
+                odd.dedup();
+                (odd.len() / 2).max(1)
+            })
+            .collect()
+    }
+
     /// Connected components as lists of curve indices, each sorted, ordered by their first
     /// curve. Nodes without curves belong to no component.
     pub fn components(&self) -> Vec<Vec<usize>> {

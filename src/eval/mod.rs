@@ -77,23 +77,6 @@ pub struct EvalReport {
     pub total_length: f64,
 }
 
-/// The Euler bound: per connected component of curves, max(1, odd-degree nodes / 2).
-pub fn euler_wire_count(net: &WireNetwork) -> usize {
-    let deg = net.degrees();
-    net.components()
-        .iter()
-        .map(|comp| {
-            let mut nodes: Vec<usize> = comp
-                .iter()
-                .flat_map(|&c| [net.curves[c].a, net.curves[c].b])
-                .collect();
-            nodes.sort_unstable();
-            nodes.dedup();
-            (nodes.iter().filter(|&&v| deg[v] % 2 == 1).count() / 2).max(1)
-        })
-        .sum()
-}
-
 /// Evaluate `net` against `mesh` (see the module documentation).
 pub fn evaluate(
     mesh: &Mesh,
@@ -119,6 +102,7 @@ pub fn evaluate(
         ious.push(raster::iou(&filled, &target));
         hus.push(hu::hu_distance(&filled, &target));
     }
+    let euler: usize = net.euler_bounds().iter().sum();
     let n = ious.len() as f64;
     let mean = ious.iter().sum::<f64>() / n;
     let std = (ious.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
@@ -131,8 +115,8 @@ pub fn evaluate(
         nodes: net.nodes.len(),
         wires: crate::paths::decompose(net, &crate::paths::PathOptions::default())
             .map(|p| p.paths.len())
-            .unwrap_or_else(|_| euler_wire_count(net)),
-        wires_euler_bound: euler_wire_count(net),
+            .unwrap_or(euler),
+        wires_euler_bound: euler,
         total_length: net.total_length(),
     })
 }

@@ -251,25 +251,10 @@ pub fn lower_bound(net: &WireNetwork) -> usize {
     component_bounds(net).iter().sum()
 }
 
-/// The lower bound of each component of [`WireNetwork::components`].
+/// The lower bound of each component of [`WireNetwork::components`]
+/// ([`WireNetwork::euler_bounds`]).
 pub fn component_bounds(net: &WireNetwork) -> Vec<usize> {
-    let deg = net.degrees();
-    net.components()
-        .iter()
-        .map(|comp| {
-            let mut odd = Vec::new();
-            for &c in comp {
-                for v in [net.curves[c].a, net.curves[c].b] {
-                    if deg[v] % 2 == 1 {
-                        odd.push(v);
-                    }
-                }
-            }
-            odd.sort_unstable();
-            odd.dedup();
-            (odd.len() / 2).max(1)
-        })
-        .collect()
+    net.euler_bounds()
 }
 
 /// Split `net` into the fewest continuous paths that use every curve once.

@@ -229,24 +229,6 @@ pub struct EdgesResult {
     pub stats: EdgesStats,
 }
 
-/// Wires needed by the Euler bound: per connected component, max(1, odd-degree nodes / 2).
-pub fn euler_wire_count(net: &WireNetwork) -> usize {
-    let deg = net.degrees();
-    net.components()
-        .iter()
-        .map(|comp| {
-            let mut nodes: Vec<usize> = comp
-                .iter()
-                .flat_map(|&c| [net.curves[c].a, net.curves[c].b])
-                .collect();
-            nodes.sort_unstable();
-            nodes.dedup();
-            let odd = nodes.iter().filter(|&&n| deg[n] % 2 == 1).count();
-            (odd / 2).max(1)
-        })
-        .sum()
-}
-
 fn check_options(o: &EdgesOptions) -> Result<(), EdgesError> {
     let bad = |option, msg: &str| {
         Err(EdgesError::InvalidOption {
@@ -399,7 +381,7 @@ pub fn generate(
     // Step 5: composition counts.
     stats.segments = net.curves.len();
     stats.nodes = net.nodes.len();
-    stats.wires_euler = euler_wire_count(&net);
+    stats.wires_euler = net.euler_bounds().iter().sum();
     let m = &mut net.meta;
     m.insert("method".into(), json!("edges"));
     m.insert("input_triangles".into(), json!(stats.input_triangles));
