@@ -180,7 +180,7 @@ fn bad_inputs_exit_1_with_one_line() {
 }
 
 #[test]
-fn example_models_plan_for_the_3d_profiles() {
+fn every_example_model_plans_and_round_trips_on_the_3d_profiles() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     // plate-holes at 150 mm has runs of sharp turns closer than the die can bend (the rim's
@@ -191,6 +191,7 @@ fn example_models_plan_for_the_3d_profiles() {
         ("cube", "grbl", 15.2),
         ("torus", "marlin", 17.0),
         ("plate-holes", "grbl", 15.2),
+        ("spot", "marlin", 17.0),
     ] {
         let obj = model(&format!("{m}.obj"));
         let net = format!("{m}-net.json");
@@ -215,6 +216,7 @@ fn example_models_plan_for_the_3d_profiles() {
                     .to_text();
                 let rep = simulate_text(&prog, &profile, &SimOptions::default()).unwrap();
                 let c = compare(&rep, w);
+                assert!(c.max_bend_error_deg <= 0.1, "{m} {p} wire {}: {c:?}", i + 1);
                 assert!(
                     c.deviation_mm <= w.deviation_mm + 0.05,
                     "{m} {p} wire {}: simulated {} vs planned {}",
