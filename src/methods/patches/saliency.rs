@@ -19,7 +19,7 @@
 //! deviation of the neighbours' descriptors about the point's own), normalised by its 95th
 //! percentile and clamped to [0, 1].
 
-use super::energy::silhouette::{Silhouettes, RES};
+use super::energy::silhouette::{boundary, Silhouettes, RES};
 use super::energy::Target;
 use crate::geom::Vec3;
 use kiddo::SquaredEuclidean;
@@ -33,28 +33,7 @@ const BINS: usize = 5;
 /// Visual saliency in [0, 1] of each target point (see the module documentation).
 pub fn visual(target: &Target, sil: &Silhouettes) -> Vec<f64> {
     // Boundary pixels of each view's binary silhouette.
-    let boundary: Vec<Vec<bool>> = sil
-        .target
-        .iter()
-        .map(|img| {
-            let on = |x: i64, y: i64| {
-                x >= 0
-                    && y >= 0
-                    && x < RES as i64
-                    && y < RES as i64
-                    && img[y as usize * RES + x as usize] > 0.5
-            };
-            let mut b = vec![false; RES * RES];
-            for y in 0..RES as i64 {
-                for x in 0..RES as i64 {
-                    if on(x, y) && !(on(x - 1, y) && on(x + 1, y) && on(x, y - 1) && on(x, y + 1)) {
-                        b[y as usize * RES + x as usize] = true;
-                    }
-                }
-            }
-            b
-        })
-        .collect();
+    let boundary: Vec<Vec<bool>> = sil.target.iter().map(|img| boundary(img)).collect();
     target
         .points
         .iter()

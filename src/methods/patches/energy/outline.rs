@@ -19,7 +19,7 @@
 //! for the 3D Chamfer term). Gradient: `∂E/∂w_j = (2 / V|Q_v|) Σ_{q: j(q) = j} (π_v(w_j) − q)`
 //! mapped back by the view's right and up vectors, then to the controls by `b_k(t_j)`.
 
-use super::silhouette::{Silhouettes, RES};
+use super::silhouette::{boundary, Silhouettes, RES};
 use super::Target;
 use crate::eval::raster::{self, View};
 use crate::geom::{Point3, Vec3};
@@ -58,29 +58,20 @@ impl Outline {
             .iter()
             .zip(&sil.target)
             .map(|(sv, img)| {
-                let on = |x: i64, y: i64| {
-                    x >= 0
-                        && y >= 0
-                        && x < RES as i64
-                        && y < RES as i64
-                        && img[y as usize * RES + x as usize] > 0.5
-                };
-                let mut q = Vec::new();
-                for y in 0..RES as i64 {
-                    for x in 0..RES as i64 {
-                        if on(x, y)
-                            && !(on(x - 1, y) && on(x + 1, y) && on(x, y - 1) && on(x, y + 1))
-                        {
-                            // Pixel centre (x, y) back to view-plane coordinates.
-                            let f = &sv.frame;
-                            q.push((
-                                (x as f64 + 0.5) / f.scale + f.origin.0,
-                                (y as f64 + 0.5) / f.scale + f.origin.1,
-                            ));
-                        }
-                    }
-                }
-                q
+                let f = &sv.frame;
+                // Boundary pixel centres (x, y) back to view-plane coordinates.
+                boundary(img)
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &on)| on)
+                    .map(|(i, _)| {
+                        let (x, y) = (i % RES, i / RES);
+                        (
+                            (x as f64 + 0.5) / f.scale + f.origin.0,
+                            (y as f64 + 0.5) / f.scale + f.origin.1,
+                        )
+                    })
+                    .collect::<Vec<_>>()
             })
             .collect();
         let bern = (0..SAMPLES_PER_CURVE)

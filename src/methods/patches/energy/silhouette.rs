@@ -27,6 +27,27 @@ const RAD: i64 = 3;
 /// Occupancy gain κ.
 const KAPPA: f64 = 1.5;
 
+/// The boundary pixels of a binary silhouette (`img`, row-major `RES × RES`, occupied where
+/// > 0.5): occupied pixels with an unoccupied 4-neighbour (or on the image border).
+pub fn boundary(img: &[f64]) -> Vec<bool> {
+    let on = |x: i64, y: i64| {
+        x >= 0
+            && y >= 0
+            && x < RES as i64
+            && y < RES as i64
+            && img[y as usize * RES + x as usize] > 0.5
+    };
+    let mut b = vec![false; RES * RES];
+    for y in 0..RES as i64 {
+        for x in 0..RES as i64 {
+            if on(x, y) && !(on(x - 1, y) && on(x + 1, y) && on(x, y - 1) && on(x, y + 1)) {
+                b[y as usize * RES + x as usize] = true;
+            }
+        }
+    }
+    b
+}
+
 /// The 7 distinct view directions of Eq. 11: the 3 axes and the 4 cube diagonals.
 pub fn sil_views() -> Vec<View> {
     let e = 35.264_389_682_754_654; // atan(1/√2): the elevation of a cube diagonal
