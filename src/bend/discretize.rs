@@ -819,7 +819,7 @@ fn corners_of<'a>(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<Corner>, b
 /// a Gaussian-smoothed target (scale σ along the arclength) has no such clusters, and the
 /// corners the discretiser places on it follow the target's shape at that scale.
 ///
-/// * Resample the target uniformly, P_j at arclength j·e (e = the sampling step h).
+/// * Resample the target uniformly, P_j at arclength j·e (e = max(h, σ/100)).
 /// * Smooth: S_i = Σ_j g(j − i)·P_j / Σ_j g(j − i), g(x) = exp(−(x·e)² / 2σ²) for |x·e| ≤ 3σ,
 ///   with the points past each end reflected through it (P_{−j} = 2P_0 − P_j), which keeps
 ///   the ends fixed (S_0 = P_0) and the end tangents.
@@ -828,7 +828,9 @@ fn corners_of<'a>(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<Corner>, b
 ///   deviation, which is measured against the original target exactly as in step 6.
 pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> Discretized {
     let (w0, _) = Work::new(target, p);
-    let e = w0.h;
+    // (A Gaussian of scale σ needs no finer samples than σ/100; a finer h, from a small
+    // --tolerance, would make the smoothing window, 3σ/e samples each way, needlessly wide.)
+    let e = w0.h.max(sigma / 100.0);
     let total = *w0.s.last().unwrap_or(&0.0);
     let n = ((total / e).ceil() as usize).max(1);
     let e = total / n as f64;
@@ -849,6 +851,9 @@ pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> 
         let (a, b) = (w0.pts[seg], w0.pts[(seg + 1).min(w0.pts.len() - 1)]);
         pts.push(a + (b - a) * t);
     }
+    // The ends exactly (n·e can round short of the total).
+    pts[0] = w0.pts[0];
+    pts[n] = w0.pts[w0.pts.len() - 1];
     // Gaussian smoothing with odd reflection at the ends.
     let half = ((3.0 * sigma / e).ceil() as isize).max(1);
     let g: Vec<f64> = (0..=half)
