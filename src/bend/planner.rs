@@ -339,9 +339,14 @@ fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
 /// Plan one path: forward, else from the other end; split at a node when too long.
 fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Planned> {
     let mut planned = plan_piece(ctx, &piece);
+    // The plan from the other end, computed at most once; unused while `planned` is forward.
+    let mut other: Option<Planned> = None;
+    let mut from_other_end = false;
     if planned.roll_violation {
         let rev = plan_piece(ctx, &piece.reversed());
-        if !rev.roll_violation {
+        if rev.roll_violation {
+            other = Some(rev);
+        } else {
             let first = planned
                 .violations
                 .iter()
@@ -349,6 +354,7 @@ fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Plann
                 .map(|v| v.1.clone())
                 .unwrap_or_default();
             planned = rev;
+            from_other_end = true;
             planned.wire.warnings.insert(
                 0,
                 format!("planned from the other end of the path: from its start, {first}"),
@@ -357,6 +363,8 @@ fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Plann
     }
     // Bends that swing the formed part into the machine body: feeding the path from its other
     // end forms it in the other order, and often clears the body where this order does not.
+    // (Once planned from the other end for the roll axis, the start is not tried again: it has
+    // the roll violation.)
     let hits = |p: &Planned| {
         clearance::body_hits(
             &p.wire.steps,
@@ -366,8 +374,10 @@ fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Plann
         )
     };
     let mut body = hits(&planned);
-    if !body.is_empty() {
-        let rev = plan_piece(ctx, &piece.reversed());
+    if !body.is_empty() && !from_other_end {
+        let rev = other
+            .take()
+            .unwrap_or_else(|| plan_piece(ctx, &piece.reversed()));
         let rev_body = hits(&rev);
         if rev_body.len() < body.len()
             && rev.violations.len() <= planned.violations.len()
