@@ -127,25 +127,7 @@ mod tests {
 
     /// A unit cube mesh.
     fn cube() -> Mesh {
-        let v: Vec<Point3> = (0..8)
-            .map(|i| Point3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
-            .collect();
-        let q = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let triangles = q
-            .iter()
-            .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
-            .collect();
-        Mesh {
-            vertices: v,
-            triangles,
-        }
+        Mesh::cuboid([0.0; 3], [1.0; 3])
     }
 
     #[test]

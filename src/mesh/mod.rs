@@ -32,6 +32,34 @@ impl Mesh {
         }
     }
 
+    /// The closed box [lo, hi] as 12 outward-facing triangles; corner i takes hi on axis k
+    /// when bit k of i is set (tests).
+    #[cfg(test)]
+    pub(crate) fn cuboid(lo: [f64; 3], hi: [f64; 3]) -> Mesh {
+        let vertices = (0..8)
+            .map(|i| {
+                let c = |k: usize| if i >> k & 1 == 0 { lo[k] } else { hi[k] };
+                Point3::new(c(0), c(1), c(2))
+            })
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
+            .collect();
+        Mesh {
+            vertices,
+            triangles,
+        }
+    }
+
     /// Bounding box of the vertices; `None` for an empty mesh.
     pub fn bbox(&self) -> Option<Aabb> {
         Aabb::from_points(&self.vertices)

@@ -264,29 +264,9 @@ mod tests {
         testutil::check_against_differences(&t.controls, &grad, &value);
         // From triangles: a box [-1, 1] × [-0.5, 0.5] × [-0.5, 0.5] seen from the top has its
         // outline at |x| = 1 and |z| = 0.5, to within a pixel.
-        let corners: Vec<Point3> = (0..8)
-            .map(|i| {
-                Point3::new(
-                    if i & 1 == 0 { -1.0 } else { 1.0 },
-                    if i & 2 == 0 { -0.5 } else { 0.5 },
-                    if i & 4 == 0 { -0.5 } else { 0.5 },
-                )
-            })
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let tris: Vec<[usize; 3]> = quads
-            .iter()
-            .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
-            .collect();
+        let b = crate::mesh::Mesh::cuboid([-1.0, -0.5, -0.5], [1.0, 0.5, 0.5]);
         let mut boxed = Target::new(target.points.clone(), target.normals.clone(), target.area);
-        boxed.triangles = Some((corners, tris));
+        boxed.triangles = Some((b.vertices, b.triangles));
         let ob = Outline::new(&boxed);
         let top = &ob.points[8];
         assert!(top.len() > 100);
