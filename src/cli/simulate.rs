@@ -10,6 +10,7 @@ use super::exit::{Exit, WithExit};
 use super::Ctx;
 use anyhow::Context;
 use std::path::PathBuf;
+use wireart::bend::Springback;
 use wireart::machine::profile::SpringbackSpec;
 use wireart::machine::sim::{compare, SimError, SimOptions, Simulator};
 use wireart::machine::Profile;
@@ -61,18 +62,23 @@ fn wire_from_comment(text: &str) -> Option<usize> {
     rest.split_whitespace().next()?.parse().ok()
 }
 
+/// The material model `--springback` asks for, if any.
+fn springback_override(args: &Args) -> anyhow::Result<Option<Springback>> {
+    args.springback
+        .as_deref()
+        .map(|s| {
+            SpringbackSpec::parse_override(s)
+                .map_err(|e| anyhow::anyhow!("--springback {e}"))
+                .exit_code(Exit::Input)
+                .map(|spec| spec.model())
+        })
+        .transpose()
+}
+
 /// `--serve`: the profile and simulator options, then the device (src/cli/serve.rs).
 fn serve_run(args: &Args, ctx: Ctx) -> anyhow::Result<()> {
     let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
-    let springback = match &args.springback {
-        Some(s) => Some(
-            SpringbackSpec::parse_override(s)
-                .map_err(|e| anyhow::anyhow!("--springback {e}"))
-                .exit_code(Exit::Input)?
-                .model(),
-        ),
-        None => None,
-    };
+    let springback = springback_override(args)?;
     let opts = SimOptions {
         springback,
         die_radius_mm: None,
@@ -102,15 +108,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         return Err(anyhow::anyhow!("give a PROGRAM file to simulate")).exit_code(Exit::Input);
     };
     let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
-    let springback = match &args.springback {
-        Some(s) => Some(
-            SpringbackSpec::parse_override(s)
-                .map_err(|e| anyhow::anyhow!("--springback {e}"))
-                .exit_code(Exit::Input)?
-                .model(),
-        ),
-        None => None,
-    };
+    let springback = springback_override(&args)?;
     if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
         return Err(anyhow::anyhow!(
             "--tolerance {}: must be ≥ 0",
