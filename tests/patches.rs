@@ -142,3 +142,32 @@ fn quad_obj_template_is_used() {
     assert_eq!(v["meta"]["template_curves"], 12);
     assert_eq!(v["meta"]["kept_curves"], 12);
 }
+
+#[test]
+fn refinement_raises_the_silhouette_scores_and_can_be_turned_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = wireart::mesh::load(&model("spot.obj")).unwrap().mesh;
+    let mut iou = Vec::new();
+    for refine in ["0", "300"] {
+        let out = dir.path().join(format!("spot-{refine}.json"));
+        let o = generate("spot.obj", &out, &["--refine", refine]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v = read_json(&out);
+        let trim = v["meta"]["trim_iou"].as_f64().unwrap();
+        if refine == "0" {
+            assert!(v["meta"]["refined_iou"].is_null());
+            assert_eq!(v["meta"]["refined_all"], false);
+        } else {
+            // After a 24-iteration fit the wires are far from the outlines: the pass after
+            // trimming must gain on the trimming score it is judged by.
+            let refined = v["meta"]["refined_iou"].as_f64().unwrap();
+            assert!(refined > trim + 0.01, "trimming score {trim} → {refined}");
+        }
+        let net = wireart::WireNetwork::read(&out).unwrap();
+        assert_eq!(net.components().len(), 1);
+        let r = wireart::eval::evaluate(&mesh, &net, "spot", &Default::default()).unwrap();
+        iou.push(r.iou_mean);
+    }
+    // And on the 6 evaluation views (two of them, 0° and 180°, are among its 17).
+    assert!(iou[1] > iou[0] + 0.01, "eval IoU {} → {}", iou[0], iou[1]);
+}

@@ -27,6 +27,10 @@ pub struct PatchesArgs {
     /// Surface samples of the model (area-uniform).
     #[arg(long, value_name = "N", default_value_t = 4096)]
     pub points: usize,
+    /// Iterations of the wire refinement after trimming (the pass before trimming gets
+    /// half as many); 0 turns both off.
+    #[arg(long, value_name = "N", default_value_t = 600)]
+    pub refine: usize,
 }
 
 /// The library options for `args`.
@@ -56,6 +60,8 @@ pub fn options(args: &PatchesArgs) -> anyhow::Result<PatchesOptions> {
         ..Default::default()
     };
     o.fit.iterations = args.iterations;
+    o.refine_kept.iterations = args.refine;
+    o.refine_all.iterations = args.refine / 2;
     Ok(o)
 }
 

@@ -17,7 +17,9 @@
 //! 4. [`energy`]: Eq. 5–16 with exact gradients, plus a wire-outline term of ours
 //!    ([`energy::outline`]); [`saliency`]: per-point stage weights.
 //! 5. [`optim`]: coarse-to-fine Adam fit (Algorithm 1).
-//! 6. [`trim`]: greedy, connected wire trimming against 9 silhouettes (§3.4).
+//! 6. [`refine`] (ours) all boundary curves onto the silhouettes' outlines, then [`trim`]:
+//!    greedy, connected wire trimming against 9 silhouettes (§3.4), then [`refine`] the kept
+//!    curves alone. Each refinement is kept only when the trimming score does not drop.
 //! 7. Output: nodes are patch corners, curves the kept boundary curves sampled densely, in
 //!    the input's coordinates; curves through degree-2 nodes are joined.
 
@@ -25,6 +27,7 @@ pub mod coons;
 pub mod energy;
 pub mod input;
 pub mod optim;
+pub mod refine;
 pub mod saliency;
 pub mod template;
 pub mod trim;
@@ -74,6 +77,10 @@ pub struct PatchesOptions {
     pub fit: optim::FitOptions,
     /// Trimming options (`curves` is taken from [`PatchesOptions::curves`]).
     pub trim: trim::TrimOptions,
+    /// Refinement of all boundary curves before trimming ([`refine`]).
+    pub refine_all: refine::RefineOptions,
+    /// Refinement of the kept curves after trimming ([`refine`]).
+    pub refine_kept: refine::RefineOptions,
 }
 
 impl Default for PatchesOptions {
@@ -87,6 +94,8 @@ impl Default for PatchesOptions {
             points_per_curve: 24,
             fit: optim::FitOptions::default(),
             trim: trim::TrimOptions::default(),
+            refine_all: refine::RefineOptions::before_trim(),
+            refine_kept: refine::RefineOptions::after_trim(),
         }
     }
 }
@@ -180,6 +189,26 @@ fn part_template(
     }
 }
 
+/// Polylines of `n` points, evenly in the parameter, of the template's curves `curves` at
+/// controls `x`.
+pub(crate) fn curve_polylines(
+    template: &Template,
+    x: &[Point3],
+    curves: &[usize],
+    n: usize,
+) -> Vec<Vec<Point3>> {
+    let mut t = template.clone();
+    t.controls = x.to_vec();
+    curves
+        .iter()
+        .map(|&c| {
+            (0..n)
+                .map(|k| t.curve_point(c, k as f64 / (n - 1) as f64))
+                .collect()
+        })
+        .collect()
+}
+
 /// Generate a wire network from `mesh` by Coons-patch manifold fitting.
 pub fn generate(
     mesh: &Mesh,
@@ -260,25 +289,38 @@ pub fn generate(
         return Err(PatchesError::Diverged);
     }
 
-    // 6. Trimming against the kept parts' triangles.
-    let polylines: Vec<Vec<Point3>> = {
-        let mut t = template.clone();
-        t.controls.clone_from(&x);
-        let n = opts.points_per_curve.max(2);
-        (0..t.curves.len())
-            .map(|c| {
-                (0..n)
-                    .map(|k| t.curve_point(c, k as f64 / (n - 1) as f64))
-                    .collect()
-            })
-            .collect()
-    };
-    let ends: Vec<(usize, usize)> = template.curves.iter().map(|c| (c[0], c[3])).collect();
-    progress.start("trimming", 0);
+    // 6a. Refinement of all boundary curves onto the silhouettes, so that trimming chooses
+    // among curves that already trace them; kept only when the trimming score of the whole
+    // network does not drop.
+    let n_line = opts.points_per_curve.max(2);
+    let all: Vec<usize> = (0..template.curves.len()).collect();
     let trim_opts = trim::TrimOptions {
         curves: opts.curves,
         ..opts.trim
     };
+    let outline =
+        energy::outline::Outline::with_views(&target, refine::views(), opts.trim.wire_radius);
+    let mut x = x;
+    let mut polylines = curve_polylines(&template, &x, &all, n_line);
+    let mut refined_all = false;
+    if opts.refine_all.iterations > 0 {
+        progress.start("refining", 0);
+        let xr = refine::refine(&x, &template.curves, &target, &outline, &opts.refine_all);
+        let lines = curve_polylines(&template, &xr, &all, n_line);
+        if xr.iter().all(is_finite)
+            && trim::score(&lines, &tri_vertices, &tris, &trim_opts)
+                >= trim::score(&polylines, &tri_vertices, &tris, &trim_opts)
+        {
+            x = xr;
+            polylines = lines;
+            refined_all = true;
+        }
+        progress.finish();
+    }
+
+    // 6b. Trimming against the kept parts' triangles.
+    let ends: Vec<(usize, usize)> = template.curves.iter().map(|c| (c[0], c[3])).collect();
+    progress.start("trimming", 0);
     let trimmed = trim::trim(
         &polylines,
         &ends,
@@ -289,17 +331,38 @@ pub fn generate(
     );
     progress.finish();
 
+    // 6c. Refinement of the kept curves alone, kept only when the trimming score does not
+    // drop.
+    let mut kept_lines: Vec<Vec<Point3>> =
+        trimmed.kept.iter().map(|&c| polylines[c].clone()).collect();
+    let mut refined_score = None;
+    if opts.refine_kept.iterations > 0 {
+        progress.start("refining", 0);
+        let kept_curves: Vec<[usize; 4]> =
+            trimmed.kept.iter().map(|&c| template.curves[c]).collect();
+        let xr = refine::refine(&x, &kept_curves, &target, &outline, &opts.refine_kept);
+        let lines = curve_polylines(&template, &xr, &trimmed.kept, n_line);
+        let before = trim::score(&kept_lines, &tri_vertices, &tris, &trim_opts);
+        let after = trim::score(&lines, &tri_vertices, &tris, &trim_opts);
+        if xr.iter().all(is_finite) && after >= before {
+            x = xr;
+            kept_lines = lines;
+            refined_score = Some(after);
+        }
+        progress.finish();
+    }
+
     // 7. The network in input coordinates.
     let mut net = WireNetwork::new();
     net.nodes = x[..template.n_corners]
         .iter()
         .map(|p| norm.back(p))
         .collect();
-    for &c in &trimmed.kept {
+    for (&c, line) in trimmed.kept.iter().zip(&kept_lines) {
         net.curves.push(Curve {
             a: ends[c].0,
             b: ends[c].1,
-            points: polylines[c].iter().map(|p| norm.back(p)).collect(),
+            points: line.iter().map(|p| norm.back(p)).collect(),
         });
     }
     if !net
@@ -324,6 +387,9 @@ pub fn generate(
         "kept_curves": trimmed.kept.len(),
         "trim_iou_initial": r6(trimmed.initial_score),
         "trim_iou": r6(trimmed.score),
+        "refine_iterations": [opts.refine_all.iterations, opts.refine_kept.iterations],
+        "refined_all": refined_all,
+        "refined_iou": refined_score.map(r6),
         "chamfer": r6(report.chamfer),
     });
     if let serde_json::Value::Object(m) = meta {

@@ -244,7 +244,7 @@ impl<'a> Problem<'a> {
 }
 
 /// Adam state over control points.
-struct Adam {
+pub(crate) struct Adam {
     m: Vec<Vec3>,
     v: Vec<Vec3>,
     t: i32,
@@ -255,7 +255,7 @@ impl Adam {
     const B2: f64 = 0.999;
     const EPS: f64 = 1e-12;
 
-    fn new(n: usize) -> Adam {
+    pub(crate) fn new(n: usize) -> Adam {
         Adam {
             m: vec![Vec3::zeros(); n],
             v: vec![Vec3::zeros(); n],
@@ -264,7 +264,7 @@ impl Adam {
     }
 
     /// One step: bias-corrected first and second moments, then `x -= lr m̂ / (√v̂ + ε)`.
-    fn step(&mut self, x: &mut [Point3], g: &[Vec3], lr: f64) {
+    pub(crate) fn step(&mut self, x: &mut [Point3], g: &[Vec3], lr: f64) {
         self.t += 1;
         let c1 = 1.0 - Self::B1.powi(self.t);
         let c2 = 1.0 - Self::B2.powi(self.t);

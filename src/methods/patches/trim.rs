@@ -121,6 +121,30 @@ pub fn joined_count(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> u
     edges - d2 + loops
 }
 
+/// The trimming score of the drawing of `polylines`: the mean over the 9 trimming views of
+/// the IoU between the filled outer contour of the drawing and the silhouette of the
+/// triangles `(vertices, triangles)`, at the resolution, wire radius and closing of `opts`.
+pub fn score(
+    polylines: &[Vec<Point3>],
+    vertices: &[Point3],
+    triangles: &[[usize; 3]],
+    opts: &TrimOptions,
+) -> f64 {
+    let res = opts.resolution.max(16);
+    let radius = (opts.wire_radius * res as f64).max(0.75);
+    let close = ((opts.close * res as f64).round() as usize).max(1);
+    let views = raster::trim_views();
+    let mut sum = 0.0;
+    for v in &views {
+        let f = Frame::fit(v, vertices, res);
+        let target = raster::render_triangles(vertices, triangles, v, &f);
+        let drawing =
+            raster::render_polylines(polylines.iter().map(|p| p.as_slice()), v, &f, radius);
+        sum += raster::iou(&raster::fill_outer_contour(&drawing, close), &target);
+    }
+    sum / views.len() as f64
+}
+
 /// Trim `polylines` (one per curve, with end nodes `ends`) against the silhouettes of the
 /// triangles `(vertices, triangles)`.
 pub fn trim(

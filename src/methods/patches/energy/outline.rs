@@ -39,18 +39,80 @@ pub struct Outline {
     pub points: Vec<Vec<(f64, f64)>>,
     /// Bernstein weights of the curve samples.
     bern: Vec<[f64; 4]>,
+    /// The rendered silhouette of every view with its frame, when the outline came from the
+    /// model's triangles (the inside test of [`Outline::outside_energy`]).
+    pub masks: Option<Vec<(raster::Frame, raster::Image)>>,
+}
+
+/// Nearest-point search among 2D points: sorted by x, swept outwards from the query's x
+/// until the x gap alone exceeds the best distance found.
+pub struct Nearest2 {
+    order: Vec<usize>,
+    xs: Vec<f64>,
+    pts: Vec<(f64, f64)>,
+}
+
+impl Nearest2 {
+    /// The search over `pts`.
+    pub fn new(pts: Vec<(f64, f64)>) -> Nearest2 {
+        let mut order: Vec<usize> = (0..pts.len()).collect();
+        order.sort_by(|&a, &b| pts[a].0.total_cmp(&pts[b].0).then(a.cmp(&b)));
+        let xs = order.iter().map(|&i| pts[i].0).collect();
+        Nearest2 { order, xs, pts }
+    }
+
+    /// Index of the point nearest to `q` (lowest index on ties; `usize::MAX` when empty).
+    pub fn nearest(&self, q: (f64, f64)) -> usize {
+        let mut best = (f64::MAX, usize::MAX);
+        let start = self.xs.partition_point(|&x| x < q.0);
+        let visit = |k: usize, best: &mut (f64, usize)| -> bool {
+            let dx = self.xs[k] - q.0;
+            if dx * dx > best.0 {
+                return false;
+            }
+            let j = self.order[k];
+            let d = dx * dx + (self.pts[j].1 - q.1).powi(2);
+            if d < best.0 || (d == best.0 && j < best.1) {
+                *best = (d, j);
+            }
+            true
+        };
+        for k in start..self.xs.len() {
+            if !visit(k, &mut best) {
+                break;
+            }
+        }
+        for k in (0..start).rev() {
+            if !visit(k, &mut best) {
+                break;
+            }
+        }
+        best.1
+    }
 }
 
 /// For every view and outline point, the index `c * SAMPLES_PER_CURVE + s` of the nearest
 /// projected wire sample.
 pub type Assignment = Vec<Vec<usize>>;
 
+/// Bernstein weights of [`SAMPLES_PER_CURVE`] evenly spaced parameters of a cubic.
+fn curve_weights() -> Vec<[f64; 4]> {
+    (0..SAMPLES_PER_CURVE)
+        .map(|s| bernstein(s as f64 / (SAMPLES_PER_CURVE - 1) as f64))
+        .collect()
+}
+
 impl Outline {
     /// The outlines of `target` in the trimming views.
     pub fn new(target: &Target) -> Outline {
-        let views = raster::trim_views();
+        Outline::with_views(target, raster::trim_views(), 0.0)
+    }
+
+    /// The outlines of `target` in `views`, moved inwards by `inset` × the view's image side
+    /// when they come from the model's triangles (see [`Outline::from_triangles`]).
+    pub fn with_views(target: &Target, views: Vec<View>, inset: f64) -> Outline {
         if let Some((v, t)) = &target.triangles {
-            return Outline::from_triangles(views, v, t);
+            return Outline::from_triangles(views, v, t, inset);
         }
         let sil = Silhouettes::with_views(target, &views);
         let points = sil
@@ -74,26 +136,35 @@ impl Outline {
                     .collect::<Vec<_>>()
             })
             .collect();
-        let bern = (0..SAMPLES_PER_CURVE)
-            .map(|s| bernstein(s as f64 / (SAMPLES_PER_CURVE - 1) as f64))
-            .collect();
         Outline {
             views,
             points,
-            bern,
+            bern: curve_weights(),
+            masks: None,
         }
     }
 
     /// Outlines of the triangles `(vertices, triangles)` rendered at [`MESH_RES`] pixels
     /// per side in `views` (frames fitted to the vertices): the midpoints between every set
-    /// pixel's centre and each unset 4-neighbour's.
-    fn from_triangles(views: Vec<View>, vertices: &[Point3], triangles: &[[usize; 3]]) -> Outline {
+    /// pixel's centre and each unset 4-neighbour's, moved by `inset` × the image side
+    /// towards the set pixel. A wire drawn with radius `r` covers the silhouette best when
+    /// its centre runs `r` inside the outline (on the outline, half its stroke spills
+    /// over), so the refinement insets by the trimming's wire radius.
+    fn from_triangles(
+        views: Vec<View>,
+        vertices: &[Point3],
+        triangles: &[[usize; 3]],
+        inset: f64,
+    ) -> Outline {
         let n = MESH_RES as i64;
+        let mut masks = Vec::new();
         let points = views
             .iter()
             .map(|view| {
                 let frame = raster::Frame::fit(view, vertices, MESH_RES);
                 let img = raster::render_triangles(vertices, triangles, view, &frame);
+                // Half a pixel to the pixel boundary, minus the inset in pixels.
+                let step = 0.5 - inset * MESH_RES as f64;
                 let on = |x: i64, y: i64| {
                     x >= 0 && y >= 0 && x < n && y < n && img.data[(y * n + x) as usize]
                 };
@@ -106,30 +177,30 @@ impl Outline {
                         for (dx, dy) in [(1i64, 0i64), (-1, 0), (0, 1), (0, -1)] {
                             if !on(x + dx, y + dy) {
                                 q.push((
-                                    (x as f64 + 0.5 + 0.5 * dx as f64) / frame.scale
+                                    (x as f64 + 0.5 + step * dx as f64) / frame.scale
                                         + frame.origin.0,
-                                    (y as f64 + 0.5 + 0.5 * dy as f64) / frame.scale
+                                    (y as f64 + 0.5 + step * dy as f64) / frame.scale
                                         + frame.origin.1,
                                 ));
                             }
                         }
                     }
                 }
+                masks.push((frame, img));
                 q
             })
-            .collect();
-        let bern = (0..SAMPLES_PER_CURVE)
-            .map(|s| bernstein(s as f64 / (SAMPLES_PER_CURVE - 1) as f64))
             .collect();
         Outline {
             views,
             points,
-            bern,
+            bern: curve_weights(),
+            masks: Some(masks),
         }
     }
 
-    /// The wire samples of `curves` (4 control indices each) at controls `x`.
-    fn samples(&self, x: &[Point3], curves: &[[usize; 4]]) -> Vec<Point3> {
+    /// The wire samples of `curves` (4 control indices each) at controls `x`:
+    /// [`SAMPLES_PER_CURVE`] per curve, evenly in the curve parameter.
+    pub fn samples(&self, x: &[Point3], curves: &[[usize; 4]]) -> Vec<Point3> {
         let mut out = Vec::with_capacity(curves.len() * self.bern.len());
         for c in curves {
             for b in &self.bern {
@@ -150,41 +221,8 @@ impl Outline {
             .iter()
             .zip(&self.points)
             .map(|(v, qs)| {
-                let proj: Vec<(f64, f64)> = w.iter().map(|p| v.project(p)).collect();
-                // Sweep over the samples sorted by x, outwards from the query's x, until
-                // the x gap alone exceeds the best distance.
-                let mut order: Vec<usize> = (0..proj.len()).collect();
-                order.sort_by(|&a, &b| proj[a].0.total_cmp(&proj[b].0).then(a.cmp(&b)));
-                let xs: Vec<f64> = order.iter().map(|&i| proj[i].0).collect();
-                qs.iter()
-                    .map(|q| {
-                        let mut best = (f64::MAX, usize::MAX);
-                        let start = xs.partition_point(|&x| x < q.0);
-                        let visit = |k: usize, best: &mut (f64, usize)| -> bool {
-                            let dx = xs[k] - q.0;
-                            if dx * dx > best.0 {
-                                return false;
-                            }
-                            let j = order[k];
-                            let d = dx * dx + (proj[j].1 - q.1).powi(2);
-                            if d < best.0 || (d == best.0 && j < best.1) {
-                                *best = (d, j);
-                            }
-                            true
-                        };
-                        for k in start..xs.len() {
-                            if !visit(k, &mut best) {
-                                break;
-                            }
-                        }
-                        for k in (0..start).rev() {
-                            if !visit(k, &mut best) {
-                                break;
-                            }
-                        }
-                        best.1
-                    })
-                    .collect()
+                let near = Nearest2::new(w.iter().map(|p| v.project(p)).collect());
+                qs.iter().map(|&q| near.nearest(q)).collect()
             })
             .collect()
     }
@@ -214,6 +252,13 @@ impl Outline {
                 gw[j] += (v.right * dx + v.up * dy) * (2.0 * k * weight);
             }
         }
+        self.backprop(curves, &gw, grad);
+        e
+    }
+
+    /// Map per-sample gradients `gw` (as laid out by [`Outline::samples`]) to the controls
+    /// by the Bernstein weights: `∂E/∂P_k += Σ_j b_k(t_j) ∂E/∂w_j`.
+    pub fn backprop(&self, curves: &[[usize; 4]], gw: &[Vec3], grad: &mut [Vec3]) {
         let n = self.bern.len();
         for (ci, c) in curves.iter().enumerate() {
             for (s, b) in self.bern.iter().enumerate() {
@@ -223,6 +268,61 @@ impl Outline {
                 }
             }
         }
+    }
+
+    /// The containment term of the wire refinement ([`crate::methods::patches::refine`]):
+    /// wire samples that project outside the model's silhouette are pulled back onto its
+    /// outline,
+    ///
+    /// `E_in = (1/V) Σ_v (1/|W|) Σ_{j: π_v(w_j) ∉ S_v} ‖π_v(w_j) − q_v(j)‖²`,
+    ///
+    /// with `S_v` the rendered silhouette of view `v` and `q_v(j)` the outline point nearest
+    /// to `π_v(w_j)` (both held fixed while differentiating). A wire outside the silhouette
+    /// is what makes a filled wire drawing spill over the model's; `E_out` alone would let
+    /// wires overshoot. Adds `weight × ∂E/∂x` to `grad`; 0 without masks (outlines from the
+    /// point splat).
+    pub fn outside_energy(
+        &self,
+        x: &[Point3],
+        curves: &[[usize; 4]],
+        weight: f64,
+        grad: &mut [Vec3],
+    ) -> f64 {
+        let Some(masks) = &self.masks else {
+            return 0.0;
+        };
+        let w = self.samples(x, curves);
+        if w.is_empty() {
+            return 0.0;
+        }
+        let k = 1.0 / (self.views.len() as f64 * w.len() as f64);
+        let mut gw = vec![Vec3::zeros(); w.len()];
+        let mut e = 0.0;
+        for ((v, qs), (frame, img)) in self.views.iter().zip(&self.points).zip(masks) {
+            if qs.is_empty() {
+                continue;
+            }
+            let near = Nearest2::new(qs.clone());
+            for (j, p) in w.iter().enumerate() {
+                let (px, py) = frame.pixel(v, p);
+                let (ix, iy) = (px.floor(), py.floor());
+                let res = img.res as f64;
+                let inside = ix >= 0.0
+                    && iy >= 0.0
+                    && ix < res
+                    && iy < res
+                    && img.data[iy as usize * img.res + ix as usize];
+                if inside {
+                    continue;
+                }
+                let pp = v.project(p);
+                let q = qs[near.nearest(pp)];
+                let (dx, dy) = (pp.0 - q.0, pp.1 - q.1);
+                e += k * (dx * dx + dy * dy);
+                gw[j] += (v.right * dx + v.up * dy) * (2.0 * k * weight);
+            }
+        }
+        self.backprop(curves, &gw, grad);
         e
     }
 }
