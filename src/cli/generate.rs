@@ -33,15 +33,12 @@ pub struct Args {
 /// Run `wireart generate`: load the mesh, dispatch by method, write the network.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     // Refuse an unknown output format before doing any work.
-    match wireart::network::extension(&args.output).as_deref() {
-        Some("json") | Some("obj") => {}
-        _ => {
-            return Err(anyhow::anyhow!(
-                "{}: unknown network format; use a .json or .obj file name",
-                args.output.display()
-            ))
-            .exit_code(Exit::Input)
-        }
+    if wireart::network::TextFormat::of(&args.output).is_none() {
+        return Err(anyhow::anyhow!(
+            "{}: unknown network format; use a .json or .obj file name",
+            args.output.display()
+        ))
+        .exit_code(Exit::Input);
     }
     let loaded = wireart::mesh::load(&args.model).exit_code(Exit::Input)?;
     let mesh = loaded.mesh;

@@ -15,8 +15,7 @@
 
 use super::{CurveUse, PathError, PathNode, PathSet, WirePath};
 use crate::geom::{is_finite, Aabb, Point3, REL_TOL};
-use crate::network::{extension, parse_obj_polylines};
-use crate::output::write_atomic;
+use crate::network::{parse_obj_polylines, push_obj_lines, TextFormat, TextForms};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -183,13 +182,7 @@ impl PathSet {
             }
             lines.push(idx);
         }
-        for idx in lines {
-            s.push('l');
-            for i in idx {
-                let _ = write!(s, " {i}");
-            }
-            s.push('\n');
-        }
+        push_obj_lines(&mut s, &lines);
         s
     }
 
@@ -201,40 +194,29 @@ impl PathSet {
 
     /// Read paths from a `.json` or `.obj` file.
     pub fn read(path: &Path) -> Result<PathSet, PathError> {
-        let text = std::fs::read_to_string(path).map_err(|source| PathError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let name = path.display().to_string();
-        match extension(path).as_deref() {
-            Some("json") => PathSet::from_json_str(&text, &name),
-            Some("obj") => PathSet::from_obj_str(&text, &name),
-            _ => Err(PathError::UnknownFormat {
-                path: path.to_path_buf(),
-            }),
-        }
+        FORMS.read(path)
     }
 
     /// Write the paths to a `.json` or `.obj` file, atomically; an existing file is replaced
     /// only with `force`.
     pub fn write(&self, path: &Path, force: bool) -> Result<(), PathError> {
-        let text = match extension(path).as_deref() {
-            Some("json") => self.to_json_string(),
-            Some("obj") => self.to_obj_string(),
-            _ => {
-                return Err(PathError::UnknownFormat {
-                    path: path.to_path_buf(),
-                })
-            }
-        };
-        write_atomic(path, text.as_bytes(), force)?;
-        Ok(())
+        FORMS.write(self, path, force)
     }
 }
 
+/// How a path set is read and written as `.json` or `.obj` text.
+const FORMS: TextForms<PathSet, PathError> = TextForms {
+    to_json: PathSet::to_json_string,
+    to_obj: PathSet::to_obj_string,
+    from_json: PathSet::from_json_str,
+    from_obj: PathSet::from_obj_str,
+    io_error: |path, source| PathError::Io { path, source },
+    unknown_format: |path| PathError::UnknownFormat { path },
+};
+
 /// True when `path` names a format [`PathSet::write`] knows.
 pub fn known_format(path: &Path) -> bool {
-    matches!(extension(path).as_deref(), Some("json") | Some("obj"))
+    TextFormat::of(path).is_some()
 }
 
 /// Build paths from polylines, clustering coincident points into nodes.
