@@ -1,31 +1,19 @@
 //! Method `edges` end to end: the binary on the bundled models, and the library's stages on
 //! them for the properties the paper's constraints guarantee.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
+use common::{model, wireart};
+use std::path::Path;
 use wireart::methods::edges::{self, critical, keep, merge, prep, segments, topo::EdgeTopo};
 use wireart::network::WireNetwork;
 use wireart::progress::NoProgress;
 use wireart::Point3;
 
-fn model(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/models")
-        .join(name)
-}
-
-fn run(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-        .args(args)
-        .output()
-        .expect("run wireart")
-}
-
 fn generate(model_name: &str, extra: &[&str], out: &Path) -> WireNetwork {
     let m = model(model_name);
     let mut args = vec!["generate", m.to_str().unwrap(), "-o", out.to_str().unwrap()];
     args.extend_from_slice(extra);
-    let o = run(&args);
+    let o = wireart(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     WireNetwork::read(out).unwrap()
 }
@@ -108,7 +96,7 @@ fn bad_inputs_get_clear_messages() {
     std::fs::write(&far, "v 100 100 100\nv 101 100 100\nl 1 2\n").unwrap();
     let out = dir.path().join("n.json");
     let m = model("cube.obj");
-    let o = run(&[
+    let o = wireart(&[
         "generate",
         m.to_str().unwrap(),
         "-o",
@@ -131,7 +119,7 @@ fn bad_inputs_get_clear_messages() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
     )
     .unwrap();
-    let o = run(&[
+    let o = wireart(&[
         "generate",
         fin.to_str().unwrap(),
         "-o",

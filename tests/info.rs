@@ -1,21 +1,9 @@
 //! `wireart info` run as a binary on the bundled models and on broken files.
 
+mod common;
+use common::{model, wireart};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn model(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/models")
-        .join(name)
-}
-
-fn wireart(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-        .args(args)
-        .output()
-        .expect("run wireart")
-}
+use std::path::Path;
 
 fn info_json(path: &Path) -> Value {
     let out = wireart(&["info", "--json", path.to_str().unwrap()]);

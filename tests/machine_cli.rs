@@ -1,21 +1,11 @@
 //! `wireart emit` and `wireart simulate` end to end: programs from hand-made plans, the
 //! simulated machine as their oracle, and the failures a user must see.
 
+mod common;
+use common::{stderr, wireart};
 use std::path::Path;
-use std::process::Command;
 use wireart::bend::plan::{BendPlan, Step, WirePlan};
 use wireart::machine::Profile;
-
-fn wireart(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-        .args(args)
-        .output()
-        .expect("run wireart")
-}
-
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// The chair of issue 3 for a profile: sharp target, die radius R, compensated bends.
 fn chair(profile: &Profile) -> WirePlan {

@@ -1,13 +1,7 @@
 //! `wireart profiles`: listing, showing, and profile errors that name the key.
 
-use std::process::Command;
-
-fn wireart(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-        .args(args)
-        .output()
-        .expect("run wireart")
-}
+mod common;
+use common::wireart;
 
 #[test]
 fn lists_every_bundled_profile() {

@@ -1,22 +1,16 @@
 //! `wireart make`: every output exists, parses and agrees with the others; runs are
 //! deterministic; bad inputs leave nothing behind.
 
+mod common;
+use common::{model, read_json, wireart_in};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use wireart::bend::{frame, BendPlan};
 use wireart::geom::point_segment_distance;
 use wireart::machine::profile::Profile;
 use wireart::machine::sim::{simulate_text, SimOptions};
 use wireart::{Point3, WireNetwork};
-
-fn wireart(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run wireart")
-}
 
 /// Small stage settings so the debug-build test stays quick; the pipeline is the same.
 const FAST_EDGES: &[&str] = &["--triangles", "1500", "--regions", "16"];
@@ -25,12 +19,7 @@ const FAST_PATCHES: &[&str] = &["--iterations", "40", "--points", "1024", "--cur
 fn make(dir: &Path, out: &str, extra: &[&str]) -> Output {
     let mut args = vec!["make", "-q", "-o", out];
     args.extend_from_slice(extra);
-    wireart(&args, dir)
-}
-
-fn read_json(p: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    wireart_in(&args, dir)
 }
 
 /// Largest distance from any point of `a` to the polyline `b`.
@@ -236,7 +225,7 @@ fn tree(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 #[test]
 fn twice_gives_identical_files_and_refuses_to_overwrite() {
     let t = tmp();
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models/cube.obj");
+    let model = model("cube.obj");
     let model = model.to_str().unwrap();
     let mut extra = vec![model];
     extra.extend_from_slice(FAST_EDGES);

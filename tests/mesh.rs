@@ -1,14 +1,9 @@
 //! Mesh loading, topology and sampling on the bundled example models and on broken files
 //! written by the tests.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::model;
 use wireart::mesh::{load, MeshError, Topology};
-
-fn model(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/models")
-        .join(name)
-}
 
 /// (file, vertices, triangles, bbox min, bbox max) from examples/models and the shared README.
 type Expected = (&'static str, usize, usize, [f64; 3], [f64; 3]);

@@ -1,19 +1,12 @@
 //! `wireart paths` end to end: networks built in code, written to a temporary directory, run
 //! through the binary.
 
+mod common;
+use common::{stderr, wireart_in};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use wireart::network::WireNetwork;
 use wireart::paths::{lower_bound, random::random_network, PathSet};
 use wireart::Point3;
-
-fn wireart(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run wireart")
-}
 
 fn grid(n: usize) -> WireNetwork {
     let mut polys = Vec::new();
@@ -41,16 +34,12 @@ fn write_net(dir: &Path, name: &str, net: &WireNetwork) -> PathBuf {
     p
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 #[test]
 fn writes_obj_and_json_with_the_fewest_paths() {
     let dir = tempfile::tempdir().unwrap();
     let net = grid(4);
     write_net(dir.path(), "g.json", &net);
-    let o = wireart(&["paths", "g.json", "-o", "p.json"], dir.path());
+    let o = wireart_in(&["paths", "g.json", "-o", "p.json"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let table = String::from_utf8_lossy(&o.stdout);
     assert!(table.contains("4 paths (lower bound 4"), "{table}");
@@ -66,7 +55,7 @@ fn writes_obj_and_json_with_the_fewest_paths() {
     }
     assert!(used.iter().all(|&u| u == 1));
     // The OBJ holds the same polylines, and the reader finds where they meet.
-    let o = wireart(&["paths", "g.json", "-o", "p.obj"], dir.path());
+    let o = wireart_in(&["paths", "g.json", "-o", "p.obj"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let back = PathSet::read(&dir.path().join("p.obj")).unwrap();
     assert_eq!(back.paths.len(), ps.paths.len());
@@ -77,7 +66,7 @@ fn writes_obj_and_json_with_the_fewest_paths() {
     // the 4 corners are passed once and stay plain polyline points.
     assert_eq!(back.nodes.len(), 12);
     // Same bytes on a second run.
-    let o = wireart(&["paths", "g.json", "-o", "q.json"], dir.path());
+    let o = wireart_in(&["paths", "g.json", "-o", "q.json"], dir.path());
     assert!(o.status.success());
     assert_eq!(
         std::fs::read(dir.path().join("p.json")).unwrap(),
@@ -93,7 +82,7 @@ fn json_report_and_milp_agree_on_the_count() {
     let mut counts = Vec::new();
     for composer in ["euler", "milp"] {
         let out = format!("{composer}.json");
-        let o = wireart(
+        let o = wireart_in(
             &[
                 "paths",
                 "r.obj",
@@ -135,7 +124,7 @@ fn max_length_in_mm_splits_and_says_so() {
             .collect(),
     );
     write_net(dir.path(), "c.json", &net);
-    let o = wireart(
+    let o = wireart_in(
         &[
             "paths",
             "c.json",
@@ -176,7 +165,7 @@ fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
         ("missing.obj", "missing.obj: cannot read"),
         ("empty.json", "no curves"),
     ] {
-        let o = wireart(&["paths", input, "-o", "out.obj"], dir.path());
+        let o = wireart_in(&["paths", input, "-o", "out.obj"], dir.path());
         assert_eq!(o.status.code(), Some(1), "{input}");
         let e = stderr(&o);
         assert_eq!(e.trim_end().lines().count(), 1, "{input}: {e}");
@@ -185,11 +174,11 @@ fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
     }
     // An output name we cannot write is refused before any work.
     write_net(dir.path(), "g.json", &grid(2));
-    let o = wireart(&["paths", "g.json", "-o", "out.txt"], dir.path());
+    let o = wireart_in(&["paths", "g.json", "-o", "out.txt"], dir.path());
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("unknown paths format"));
     assert!(!dir.path().join("out.txt").exists());
-    let o = wireart(
+    let o = wireart_in(
         &[
             "paths",
             "g.json",
@@ -205,13 +194,13 @@ fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
     assert!(!dir.path().join("o.obj").exists());
     // An existing output is kept without --force (exit 4), replaced with it.
     std::fs::write(dir.path().join("keep.obj"), "old").unwrap();
-    let o = wireart(&["paths", "g.json", "-o", "keep.obj"], dir.path());
+    let o = wireart_in(&["paths", "g.json", "-o", "keep.obj"], dir.path());
     assert_eq!(o.status.code(), Some(4));
     assert_eq!(
         std::fs::read_to_string(dir.path().join("keep.obj")).unwrap(),
         "old"
     );
-    let o = wireart(
+    let o = wireart_in(
         &["paths", "g.json", "-o", "keep.obj", "--force"],
         dir.path(),
     );
@@ -223,7 +212,7 @@ fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
 fn milp_reports_its_time_limit() {
     let dir = tempfile::tempdir().unwrap();
     write_net(dir.path(), "g.json", &random_network(60, 3));
-    let o = wireart(
+    let o = wireart_in(
         &[
             "paths",
             "g.json",

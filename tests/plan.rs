@@ -1,28 +1,11 @@
 //! `wireart plan` end to end: paths files written in a temporary directory (or made from the
 //! example models with `generate` and `paths`), run through the binary.
 
+mod common;
+use common::{model, stderr, wireart_in};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use wireart::bend::BendPlan;
 use wireart::machine::{compare, emit, simulate_text, Profile, SimOptions};
-
-fn wireart(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run wireart")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn model(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/models")
-        .join(name)
-}
 
 /// The chair polyline of the oracle tests as an OBJ paths file.
 fn chair(dir: &Path) -> PathBuf {
@@ -39,7 +22,7 @@ fn chair(dir: &Path) -> PathBuf {
 fn chair_plan_has_the_hand_worked_feeds() {
     let dir = tempfile::tempdir().unwrap();
     chair(dir.path());
-    let o = wireart(
+    let o = wireart_in(
         &[
             "plan",
             "chair.obj",
@@ -71,7 +54,7 @@ fn chair_plan_has_the_hand_worked_feeds() {
         "{text}"
     );
     // Same input, same bytes; no overwrite without --force.
-    let o = wireart(
+    let o = wireart_in(
         &[
             "plan",
             "chair.obj",
@@ -85,7 +68,7 @@ fn chair_plan_has_the_hand_worked_feeds() {
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
-    let o = wireart(
+    let o = wireart_in(
         &[
             "--force",
             "-q",
@@ -112,7 +95,7 @@ fn chair_plan_has_the_hand_worked_feeds() {
 fn limits_fail_with_exit_3_unless_allowed() {
     let dir = tempfile::tempdir().unwrap();
     chair(dir.path());
-    let o = wireart(
+    let o = wireart_in(
         &["plan", "chair.obj", "--profile", "planar", "-o", "p.json"],
         dir.path(),
     );
@@ -124,7 +107,7 @@ fn limits_fail_with_exit_3_unless_allowed() {
     );
     assert_eq!(e.lines().count(), 1, "{e}");
     assert!(!dir.path().join("p.json").exists());
-    let o = wireart(
+    let o = wireart_in(
         &[
             "plan",
             "chair.obj",
@@ -171,7 +154,7 @@ fn bad_inputs_exit_1_with_one_line() {
             "--tolerance",
         ),
     ] {
-        let o = wireart(&args, dir.path());
+        let o = wireart_in(&args, dir.path());
         assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
         let e = stderr(&o);
         assert!(e.contains(want), "{args:?}: {e}");
@@ -196,13 +179,13 @@ fn every_example_model_plans_and_round_trips_on_the_3d_profiles() {
         let obj = model(&format!("{m}.obj"));
         let net = format!("{m}-net.json");
         let paths = format!("{m}-paths.json");
-        let o = wireart(&["-q", "generate", obj.to_str().unwrap(), "-o", &net], d);
+        let o = wireart_in(&["-q", "generate", obj.to_str().unwrap(), "-o", &net], d);
         assert!(o.status.success(), "{}", stderr(&o));
-        let o = wireart(&["-q", "paths", &net, "-o", &paths], d);
+        let o = wireart_in(&["-q", "paths", &net, "-o", &paths], d);
         assert!(o.status.success(), "{}", stderr(&o));
         {
             let out = format!("{m}-{p}.json");
-            let o = wireart(&["plan", &paths, "-p", p, "-o", &out], d);
+            let o = wireart_in(&["plan", &paths, "-p", p, "-o", &out], d);
             assert!(o.status.success(), "{m} {p}: {}", stderr(&o));
             let plan = BendPlan::read(&d.join(&out)).unwrap();
             assert!(!plan.wires.is_empty());

@@ -2,16 +2,13 @@
 //! labels appear on both wires' pages, the bend table matches the plan and continues over
 //! pages, no texts overlap, pages render to non-blank PNGs, and one page matches its golden file.
 
+mod common;
 #[path = "golden/plans.rs"]
 mod plans;
 
+use common::{bin, model};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use wireart::bend::BendPlan;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-}
 
 /// Write `plan` to a temp dir and run `wireart sheet` on it with `extra` arguments.
 fn run_sheet(plan: &BendPlan, extra: &[&str]) -> (tempfile::TempDir, PathBuf) {
@@ -596,7 +593,7 @@ fn write_plans_for_inspection() {
 #[test]
 fn example_cube_sheets_render_and_label_junctions() {
     let dir = tempfile::tempdir().unwrap();
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models/cube.obj");
+    let model = model("cube.obj");
     let net = dir.path().join("net.json");
     let paths = dir.path().join("paths.json");
     let o = bin()

@@ -2,13 +2,10 @@
 //! shared by exactly two faces of its primitive), has one group per wire and the right bounding
 //! box; previews are SVG with four views or non-blank PNGs, with the model's silhouette.
 
+mod common;
+use common::{bin, model};
 use std::collections::HashMap;
 use std::path::Path;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-}
 
 fn run(args: &[&std::ffi::OsStr]) -> std::process::Output {
     let o = bin().args(args).output().unwrap();
@@ -161,7 +158,7 @@ fn preview_svg_and_png_of_a_network_with_silhouette() {
         "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv 1 1 1\nv -1 1 1\nl 1 2 3\nl 3 4 5\n",
     )
     .unwrap();
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models/cube.obj");
+    let model = model("cube.obj");
     let svg = dir.path().join("p.svg");
     run(&[
         "preview".as_ref(),
@@ -249,7 +246,7 @@ fn preview_and_tubes_read_paths_json() {
 #[test]
 fn preview_rejects_bad_inputs_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models/cube.obj");
+    let model = model("cube.obj");
     let o = bin()
         .arg("preview")
         .arg(&model)

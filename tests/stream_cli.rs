@@ -2,8 +2,10 @@
 //! pseudo-terminal: exact delivery, an error reply stopping at its line, a disconnect resumed from
 //! the journal, and `--dry-run`. Timeouts are generous and bounded.
 
+mod common;
+use common::bin;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::atomic::AtomicBool;
 use std::sync::mpsc;
 use std::thread;
@@ -11,10 +13,6 @@ use std::time::Duration;
 use wireart::machine::serial::device::{Device, DeviceOptions, SessionEnd};
 use wireart::machine::serial::pty::Pty;
 use wireart::machine::serial::{program_from_text, wire_text, Protocol, Recorder};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-}
 
 /// A program as the grbl dialect writes it: comment block, header, marked steps, park, pause.
 fn grbl_program(steps: usize) -> String {

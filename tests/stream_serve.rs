@@ -3,17 +3,15 @@
 //! wire as the offline simulation; Marlin with corruption and a dropped ack too (resends in the
 //! log); a disconnect resumed from the journal. Every wait is bounded.
 
+mod common;
+use common::bin;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 use wireart::bend::plan::{Step, WirePlan};
 use wireart::machine::dialect::emit;
 use wireart::machine::Profile;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-}
 
 fn step(feed: f64, rot: f64, bend: f64) -> Step {
     Step {
