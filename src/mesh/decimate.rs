@@ -17,10 +17,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::remesh::DynMesh;
-use crate::geom::{Point3, Vec3};
+use crate::geom::{PairCandidate, Point3, Vec3};
 use crate::mesh::Mesh;
 use crate::progress::Progress;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 type Quadric = [f64; 10];
@@ -61,29 +60,6 @@ fn eval(q: &Quadric, p: &Point3) -> f64 {
         + q[9]
 }
 
-#[derive(PartialEq)]
-struct Cand {
-    cost: f64,
-    r: u32,
-    s: u32,
-    vr: u32,
-    vs: u32,
-}
-impl Eq for Cand {}
-impl PartialOrd for Cand {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Cand {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.cost
-            .total_cmp(&self.cost)
-            .then(o.r.cmp(&self.r))
-            .then(o.s.cmp(&self.s))
-    }
-}
-
 /// Decimate `mesh` to about `target` triangles (see the module docs).
 pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
     let mut d = DynMesh::from_mesh(mesh);
@@ -122,31 +98,36 @@ pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
     let mut heap = BinaryHeap::new();
     // One entry per edge: the cheaper direction that keeps the boundary in place (a boundary
     // vertex may only move along a boundary edge). In the heap order "greater" is cheaper.
-    let push =
-        |heap: &mut BinaryHeap<Cand>, q: &[Quadric], d: &DynMesh, v: &[u32], a: u32, b: u32| {
-            let boundary_edge = d.edge_tris(a, b).1 == 1;
-            let mut best: Option<Cand> = None;
-            for (r, s) in [(a, b), (b, a)] {
-                if d.boundary[r as usize] && !boundary_edge {
-                    continue;
-                }
-                let mut qs = q[r as usize];
-                add(&mut qs, &q[s as usize]);
-                let c = Cand {
-                    cost: eval(&qs, &d.pos[s as usize]).max(0.0),
-                    r,
-                    s,
-                    vr: v[r as usize],
-                    vs: v[s as usize],
-                };
-                if best.as_ref().is_none_or(|b| c > *b) {
-                    best = Some(c);
-                }
+    // A candidate's `a` is the removed vertex r, its `b` the kept vertex s.
+    let push = |heap: &mut BinaryHeap<PairCandidate>,
+                q: &[Quadric],
+                d: &DynMesh,
+                v: &[u32],
+                a: u32,
+                b: u32| {
+        let boundary_edge = d.edge_tris(a, b).1 == 1;
+        let mut best: Option<PairCandidate> = None;
+        for (r, s) in [(a, b), (b, a)] {
+            if d.boundary[r as usize] && !boundary_edge {
+                continue;
             }
-            if let Some(c) = best {
-                heap.push(c);
+            let mut qs = q[r as usize];
+            add(&mut qs, &q[s as usize]);
+            let c = PairCandidate {
+                cost: eval(&qs, &d.pos[s as usize]).max(0.0),
+                a: r,
+                b: s,
+                va: v[r as usize],
+                vb: v[s as usize],
+            };
+            if best.as_ref().is_none_or(|b| c > *b) {
+                best = Some(c);
             }
-        };
+        }
+        if let Some(c) = best {
+            heap.push(c);
+        }
+    };
     for (a, b) in d.edges() {
         push(&mut heap, &q, &d, &version, a, b);
     }
@@ -156,11 +137,11 @@ pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
     progress.start("decimating", (start.saturating_sub(target)) as u64);
     while alive > target {
         let Some(c) = heap.pop() else { break };
-        let (r, s) = (c.r, c.s);
+        let (r, s) = (c.a, c.b);
         if !d.v_alive[r as usize]
             || !d.v_alive[s as usize]
-            || version[r as usize] != c.vr
-            || version[s as usize] != c.vs
+            || version[r as usize] != c.va
+            || version[s as usize] != c.vb
         {
             continue;
         }

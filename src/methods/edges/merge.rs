@@ -32,11 +32,10 @@
 //! so big flat regions cost O(1) to evaluate. Lists merge small-into-large.
 
 use super::topo::{EdgeTopo, NONE};
-use crate::geom::{Point3, Vec3};
+use crate::geom::{PairCandidate, Point3, Vec3};
 use crate::mesh::Mesh;
 use crate::progress::Progress;
 use nalgebra::Matrix3;
-use std::cmp::Ordering;
 use std::collections::{BTreeMap, BinaryHeap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -147,30 +146,6 @@ struct Region {
     adj: BTreeMap<u32, Vec<u32>>,
     version: u32,
     alive: bool,
-}
-
-#[derive(PartialEq)]
-struct Cand {
-    cost: f64,
-    a: u32,
-    b: u32,
-    va: u32,
-    vb: u32,
-}
-impl Eq for Cand {}
-impl PartialOrd for Cand {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Cand {
-    fn cmp(&self, o: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: reverse so the cheapest pair (then lowest ids) pops first.
-        o.cost
-            .total_cmp(&self.cost)
-            .then(o.a.cmp(&self.a))
-            .then(o.b.cmp(&self.b))
-    }
 }
 
 /// Why a pair may not merge.
@@ -486,7 +461,7 @@ pub fn merge_regions(
             .collect();
         for b in nbrs {
             match st.eval(a, b) {
-                Ok((cost, _)) => heap.push(Cand {
+                Ok((cost, _)) => heap.push(PairCandidate {
                     cost,
                     a,
                     b,
@@ -521,7 +496,7 @@ pub fn merge_regions(
         for y in nbrs {
             let (a, b) = (x.min(y), x.max(y));
             match st.eval(a, b) {
-                Ok((cost, _)) => heap.push(Cand {
+                Ok((cost, _)) => heap.push(PairCandidate {
                     cost,
                     a,
                     b,
