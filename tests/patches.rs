@@ -1,17 +1,9 @@
 //! Integration tests of `wireart generate --method patches`.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wireart"))
-}
-
-fn model(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/models")
-        .join(name)
-}
+use common::{bin, model, read_json};
+use std::path::Path;
 
 fn generate(model_name: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     bin()
@@ -31,10 +23,6 @@ fn generate(model_name: &str, out: &Path, extra: &[&str]) -> std::process::Outpu
         .args(extra)
         .output()
         .expect("run wireart")
-}
-
-fn read_json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
 
 #[test]
