@@ -755,6 +755,33 @@ mod tests {
         )
     }
 
+    /// Two triangles touching only at vertex 0.
+    fn bowtie() -> Mesh {
+        mesh(
+            &[
+                [0., 0., 0.],
+                [1., 0., 0.],
+                [1., 1., 0.],
+                [-1., 0., 0.],
+                [-1., -1., 0.],
+            ],
+            &[[0, 1, 2], [0, 3, 4]],
+        )
+    }
+
+    /// Two counter-clockwise triangles for each of n×m quads; `id(i, j)` is the vertex at
+    /// corner (i, j).
+    fn quad_triangles(n: usize, m: usize, id: impl Fn(usize, usize) -> usize) -> Vec<[usize; 3]> {
+        let mut t = Vec::new();
+        for j in 0..m {
+            for i in 0..n {
+                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        t
+    }
+
     /// An n×m grid of squares in the plane, two triangles each, counter-clockwise from +z.
     fn grid(n: usize, m: usize) -> Mesh {
         let mut v = Vec::new();
@@ -763,15 +790,7 @@ mod tests {
                 v.push([i as f64, j as f64, 0.0]);
             }
         }
-        let id = |i: usize, j: usize| j * (n + 1) + i;
-        let mut t = Vec::new();
-        for j in 0..m {
-            for i in 0..n {
-                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        mesh(&v, &t)
+        mesh(&v, &quad_triangles(n, m, |i, j| j * (n + 1) + i))
     }
 
     /// A torus of n×m quads (genus 1).
@@ -787,15 +806,7 @@ mod tests {
                 v.push([r * u.cos(), r * u.sin(), 0.5 * w.sin()]);
             }
         }
-        let id = |i: usize, j: usize| (j % m) * n + (i % n);
-        let mut t = Vec::new();
-        for j in 0..m {
-            for i in 0..n {
-                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        mesh(&v, &t)
+        mesh(&v, &quad_triangles(n, m, |i, j| (j % m) * n + (i % n)))
     }
 
     #[test]
@@ -883,17 +894,7 @@ mod tests {
 
     #[test]
     fn bowtie_vertex_is_nonmanifold_and_loops_separate() {
-        // Two triangles touching only at vertex 0.
-        let m = mesh(
-            &[
-                [0., 0., 0.],
-                [1., 0., 0.],
-                [1., 1., 0.],
-                [-1., 0., 0.],
-                [-1., -1., 0.],
-            ],
-            &[[0, 1, 2], [0, 3, 4]],
-        );
+        let m = bowtie();
         let t = Topology::new(&m);
         assert_eq!(t.nonmanifold_vertices, vec![0]);
         assert_eq!(t.components.len(), 2);
@@ -1100,16 +1101,7 @@ mod tests {
 
     #[test]
     fn no_ring_at_a_pinch() {
-        let m = mesh(
-            &[
-                [0., 0., 0.],
-                [1., 0., 0.],
-                [1., 1., 0.],
-                [-1., 0., 0.],
-                [-1., -1., 0.],
-            ],
-            &[[0, 1, 2], [0, 3, 4]],
-        );
+        let m = bowtie();
         let t = Topology::new(&m);
         assert_eq!(t.ordered_ring(0), None);
         assert_eq!(t.ordered_ring(1).map(|r| r.vertices), Some(vec![2, 0]));
