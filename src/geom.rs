@@ -138,6 +138,27 @@ impl Ord for PairCandidate {
     }
 }
 
+/// A [`std::collections::BinaryHeap`] entry `(distance, id)` that pops the smallest distance
+/// first (compared with `f64::total_cmp`), ties going to the smallest id: the queue of
+/// Dijkstra's shortest paths (`methods::edges::critical`, `methods::edges::keep`).
+#[derive(Debug, PartialEq)]
+pub struct MinDist<T>(pub f64, pub T);
+
+impl<T: Ord> Eq for MinDist<T> {}
+
+impl<T: Ord> PartialOrd for MinDist<T> {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl<T: Ord> Ord for MinDist<T> {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        // Min-heap on distance, then id.
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,5 +212,21 @@ mod tests {
         let order: Vec<(u32, u32)> =
             std::iter::from_fn(|| heap.pop().map(|x| (x.a, x.b))).collect();
         assert_eq!(order, vec![(7, 8), (3, 4), (3, 9), (5, 6), (0, 1)]);
+    }
+
+    #[test]
+    fn min_dist_pops_nearest_then_lowest_id() {
+        let mut heap = std::collections::BinaryHeap::new();
+        for (d, id) in [
+            (3.0, 1usize),
+            (0.5, 9),
+            (0.5, 2),
+            (f64::INFINITY, 0),
+            (1.0, 4),
+        ] {
+            heap.push(MinDist(d, id));
+        }
+        let order: Vec<usize> = std::iter::from_fn(|| heap.pop().map(|x| x.1)).collect();
+        assert_eq!(order, vec![2, 9, 4, 1, 0]);
     }
 }

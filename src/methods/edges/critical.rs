@@ -22,6 +22,7 @@
 //!    of persistent pairs, and ring saddles no pair explains (handles, boundaries).
 
 use super::topo::EdgeTopo;
+use crate::geom::MinDist;
 use crate::mesh::Mesh;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -77,30 +78,15 @@ impl CriticalPoints {
     }
 }
 
-#[derive(PartialEq)]
-struct Item(f64, u32);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        // Min-heap on distance, then index.
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-
 /// Dijkstra distances along edges from `src` (unreached vertices stay infinite).
 pub fn edge_dijkstra(mesh: &Mesh, topo: &EdgeTopo, src: &[usize]) -> Vec<f64> {
     let mut d = vec![f64::INFINITY; mesh.vertices.len()];
     let mut heap = BinaryHeap::new();
     for &s in src {
         d[s] = 0.0;
-        heap.push(Item(0.0, s as u32));
+        heap.push(MinDist(0.0, s as u32));
     }
-    while let Some(Item(dv, v)) = heap.pop() {
+    while let Some(MinDist(dv, v)) = heap.pop() {
         let v = v as usize;
         if dv > d[v] {
             continue;
@@ -110,7 +96,7 @@ pub fn edge_dijkstra(mesh: &Mesh, topo: &EdgeTopo, src: &[usize]) -> Vec<f64> {
             let nd = dv + (mesh.vertices[u] - mesh.vertices[v]).norm();
             if nd < d[u] {
                 d[u] = nd;
-                heap.push(Item(nd, u as u32));
+                heap.push(MinDist(nd, u as u32));
             }
         }
     }

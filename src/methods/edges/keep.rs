@@ -6,32 +6,17 @@
 
 use super::topo::EdgeTopo;
 use super::EdgesError;
-use crate::geom::Point3;
+use crate::geom::{MinDist, Point3};
 use crate::mesh::Mesh;
-use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
-
-#[derive(PartialEq)]
-struct Item(f64, usize);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
 
 /// Shortest edge path from `a` to `b` as edge indices, or None when `b` is unreachable.
 fn edge_path(mesh: &Mesh, topo: &EdgeTopo, a: usize, b: usize) -> Option<Vec<usize>> {
     let mut dist: HashMap<usize, (f64, usize)> = HashMap::new(); // vertex -> (dist, via edge)
     let mut heap = BinaryHeap::new();
     dist.insert(a, (0.0, usize::MAX));
-    heap.push(Item(0.0, a));
-    while let Some(Item(d, v)) = heap.pop() {
+    heap.push(MinDist(0.0, a));
+    while let Some(MinDist(d, v)) = heap.pop() {
         if v == b {
             break;
         }
@@ -43,7 +28,7 @@ fn edge_path(mesh: &Mesh, topo: &EdgeTopo, a: usize, b: usize) -> Option<Vec<usi
             let nd = d + (mesh.vertices[u] - mesh.vertices[v]).norm();
             if dist.get(&u).is_none_or(|x| nd < x.0) {
                 dist.insert(u, (nd, e as usize));
-                heap.push(Item(nd, u));
+                heap.push(MinDist(nd, u));
             }
         }
     }
