@@ -422,6 +422,23 @@ impl Streamer<'_, '_> {
         Ok(Some(true))
     }
 
+    /// [`Self::before_send`] with the machine idle (Marlin and ack send one line at a time):
+    /// the item at `pos` to send next, or `None` when every item is sent. A refused wire
+    /// change stops the job.
+    fn next_when_idle(
+        &mut self,
+        order: &[usize],
+        pos: &mut usize,
+        prev_prog: &mut Option<usize>,
+        op: &mut dyn Operator,
+    ) -> Result<Option<usize>, SerialError> {
+        match self.before_send(order, pos, prev_prog, true, op)? {
+            Some(false) => Err(SerialError::Stopped { last: self.last() }),
+            None => unreachable!("idle"),
+            Some(true) => Ok(order.get(*pos).copied()),
+        }
+    }
+
     // ---------------------------------------------------------------- GRBL
 
     fn grbl(&mut self, order: &[usize], op: &mut dyn Operator) -> Result<(), SerialError> {
@@ -740,15 +757,10 @@ impl Streamer<'_, '_> {
                     resend_from = if k + 1 < next_n { Some(k + 1) } else { None };
                     last_rx = Instant::now();
                 } else if pause_at.is_none() {
-                    match self.before_send(order, &mut pos, &mut prev_prog, true, op)? {
-                        Some(false) => return Err(SerialError::Stopped { last: self.last() }),
-                        None => unreachable!("idle"),
-                        Some(true) => {}
-                    }
-                    if pos >= order.len() {
+                    let Some(idx) = self.next_when_idle(order, &mut pos, &mut prev_prog, op)?
+                    else {
                         return Ok(());
-                    }
-                    let idx = order[pos];
+                    };
                     let text = marlin::frame(next_n, &self.items[idx].cmd);
                     history.push((text.clone(), Tag::Item(idx)));
                     self.send_line(&text, op)?;
@@ -879,15 +891,9 @@ impl Streamer<'_, '_> {
             if op.stop_requested() {
                 return Err(SerialError::Stopped { last: self.last() });
             }
-            match self.before_send(order, &mut pos, &mut prev_prog, true, op)? {
-                Some(false) => return Err(SerialError::Stopped { last: self.last() }),
-                None => unreachable!("idle"),
-                Some(true) => {}
-            }
-            if pos >= order.len() {
+            let Some(idx) = self.next_when_idle(order, &mut pos, &mut prev_prog, op)? else {
                 return Ok(());
-            }
-            let idx = order[pos];
+            };
             let cmd = self.items[idx].cmd.clone();
             self.send_line(&cmd, op)?;
             let t = Instant::now();
