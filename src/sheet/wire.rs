@@ -173,35 +173,24 @@ pub fn wire_pages(plan: &BendPlan, i: usize, jn: &Junctions, opts: &SheetOptions
         page.text(MARGIN, y, TEXT, Anchor::Start, n);
         y += TEXT * 1.5;
     }
-    let mut next = 0;
-    for c in 0..2 {
-        let rect = Rect::new(
-            MARGIN + c as f64 * (col_w + GAP),
-            table_top,
-            col_w,
-            bottom - table_top,
-        );
-        if next < cells.len() {
-            next += table::draw(&mut page, rect, &cols, &cells[next..]);
+    // The bend table fills two columns from `y0` down, continuing with cell `next`.
+    let columns = |page: &mut Page, y0: f64, next: &mut usize| {
+        for c in 0..2 {
+            let rect = Rect::new(MARGIN + c as f64 * (col_w + GAP), y0, col_w, bottom - y0);
+            if *next < cells.len() {
+                *next += table::draw(page, rect, &cols, &cells[*next..]);
+            }
         }
-    }
+    };
+    let mut next = 0;
+    columns(&mut page, table_top, &mut next);
     out.push(page.finish());
     let mut pg = 1;
     while next < cells.len() {
         pg += 1;
         let mut page = Page::new(opts.paper);
         header(&mut page, plan, i, opts, pg, pages_n);
-        for c in 0..2 {
-            let rect = Rect::new(
-                MARGIN + c as f64 * (col_w + GAP),
-                cont_top,
-                col_w,
-                bottom - cont_top,
-            );
-            if next < cells.len() {
-                next += table::draw(&mut page, rect, &cols, &cells[next..]);
-            }
-        }
+        columns(&mut page, cont_top, &mut next);
         out.push(page.finish());
     }
     out
