@@ -566,19 +566,7 @@ fn write_plans_for_inspection() {
     if let Ok(paths) = std::env::var("WIREART_PATHS_IN") {
         let text = std::fs::read_to_string(&paths).unwrap();
         let ps = wireart::paths::PathSet::from_json_str(&text, &paths).unwrap();
-        let wires = ps
-            .paths
-            .iter()
-            .map(|p| {
-                let pts: Vec<[f64; 3]> = p
-                    .points
-                    .iter()
-                    .map(|q| [q.x * 100.0, q.y * 100.0, q.z * 100.0])
-                    .collect();
-                plans::wire(&pts, 1.0)
-            })
-            .collect();
-        let plan = plans::plan(wires);
+        let plan = plans::of_paths(&ps);
         std::fs::write(
             dir.join("paths-plan.json"),
             serde_json::to_string_pretty(&plan).unwrap(),
@@ -614,19 +602,7 @@ fn example_cube_sheets_render_and_label_junctions() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&paths).unwrap();
     let ps = wireart::paths::PathSet::from_json_str(&text, "paths.json").unwrap();
-    let wires = ps
-        .paths
-        .iter()
-        .map(|p| {
-            let pts: Vec<[f64; 3]> = p
-                .points
-                .iter()
-                .map(|q| [q.x * 100.0, q.y * 100.0, q.z * 100.0])
-                .collect();
-            plans::wire(&pts, 1.0)
-        })
-        .collect();
-    let plan = plans::plan(wires);
+    let plan = plans::of_paths(&ps);
     assert!(plan.wires.len() >= 2);
     let (_d, out) = run_sheet(&plan, &["--png"]);
     let jn = wireart::sheet::labels::junctions(&plan);

@@ -135,6 +135,23 @@ pub fn plan(wires: Vec<WirePlan>) -> BendPlan {
     }
 }
 
+/// A plan of `ps` at 100 mm per model unit, every polyline corner a bend (die radius 1 mm).
+pub fn of_paths(ps: &wireart::paths::PathSet) -> BendPlan {
+    let wires = ps
+        .paths
+        .iter()
+        .map(|p| {
+            let pts: Vec<P> = p
+                .points
+                .iter()
+                .map(|q| [q.x * 100.0, q.y * 100.0, q.z * 100.0])
+                .collect();
+            wire(&pts, 1.0)
+        })
+        .collect();
+    plan(wires)
+}
+
 /// A planar zigzag in the XY plane: 5 straights, 4 bends.
 pub fn zigzag() -> BendPlan {
     plan(vec![wire(
