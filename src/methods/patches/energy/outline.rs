@@ -39,9 +39,20 @@ pub struct Outline {
     pub points: Vec<Vec<(f64, f64)>>,
     /// Bernstein weights of the curve samples.
     bern: Vec<[f64; 4]>,
-    /// The rendered silhouette of every view with its frame, when the outline came from the
-    /// model's triangles (the inside test of [`Outline::outside_energy`]).
-    pub masks: Option<Vec<(raster::Frame, raster::Image)>>,
+    /// The rendered silhouette of every view with its frame and a search over its outline
+    /// points, when the outline came from the model's triangles (for
+    /// [`Outline::outside_energy`]).
+    pub masks: Option<Vec<Mask>>,
+}
+
+/// A view's rendered silhouette, its frame and a nearest-point search over its outline.
+pub struct Mask {
+    /// The frame of `image`.
+    pub frame: raster::Frame,
+    /// The silhouette.
+    pub image: raster::Image,
+    /// Nearest-point search over the view's outline points.
+    pub near: Nearest2,
 }
 
 /// Nearest-point search among 2D points: sorted by x, swept outwards from the query's x
@@ -158,7 +169,7 @@ impl Outline {
     ) -> Outline {
         let n = MESH_RES as i64;
         let mut masks = Vec::new();
-        let points = views
+        let points: Vec<Vec<(f64, f64)>> = views
             .iter()
             .map(|view| {
                 let frame = raster::Frame::fit(view, vertices, MESH_RES);
@@ -188,6 +199,15 @@ impl Outline {
                 }
                 masks.push((frame, img));
                 q
+            })
+            .collect();
+        let masks = masks
+            .into_iter()
+            .zip(&points)
+            .map(|((frame, image), q)| Mask {
+                frame,
+                image,
+                near: Nearest2::new(q.clone()),
             })
             .collect();
         Outline {
@@ -298,11 +318,11 @@ impl Outline {
         let k = 1.0 / (self.views.len() as f64 * w.len() as f64);
         let mut gw = vec![Vec3::zeros(); w.len()];
         let mut e = 0.0;
-        for ((v, qs), (frame, img)) in self.views.iter().zip(&self.points).zip(masks) {
+        for ((v, qs), mask) in self.views.iter().zip(&self.points).zip(masks) {
             if qs.is_empty() {
                 continue;
             }
-            let near = Nearest2::new(qs.clone());
+            let (frame, img) = (&mask.frame, &mask.image);
             for (j, p) in w.iter().enumerate() {
                 let (px, py) = frame.pixel(v, p);
                 let (ix, iy) = (px.floor(), py.floor());
@@ -316,7 +336,7 @@ impl Outline {
                     continue;
                 }
                 let pp = v.project(p);
-                let q = qs[near.nearest(pp)];
+                let q = qs[mask.near.nearest(pp)];
                 let (dx, dy) = (pp.0 - q.0, pp.1 - q.1);
                 e += k * (dx * dx + dy * dy);
                 gw[j] += (v.right * dx + v.up * dy) * (2.0 * k * weight);
