@@ -1,11 +1,11 @@
-//! Wire refinement after trimming: our addition to the paper's §3.4.
+//! Wire refinement before and after trimming: our addition to the paper's §3.4.
 //!
 //! The fit (§3.3) places the template's *surface* on the model; trimming (§3.4) then keeps
 //! the boundary curves whose filled drawings best cover the model's silhouettes. But a
 //! surface that fits well has its silhouettes mostly inside patches, not along the kept
 //! curves: drawing only the wires loses several points of IoU against the fitted surface.
-//! Once the curves are chosen they no longer need to bound patches, so we move their
-//! control points (only those of kept curves) to trace the silhouettes directly:
+//! What is built is the wires, not the surface, so we move the curves' control points (only
+//! those of the curves being refined) to trace the silhouettes directly:
 //!
 //! `E = w_out E_out + w_in E_in + w_t E_t + w_a E_a + w_f E_F`, where
 //!
@@ -25,8 +25,9 @@
 //! twice: on all boundary curves before trimming ([`RefineOptions::before_trim`], so that
 //! trimming chooses among curves that already trace the silhouettes), and on the kept curves
 //! after it ([`RefineOptions::after_trim`]); it keeps each result only if the trimming score
-//! does not drop. Measured (6-view `eval` IoU, mean over armadillo, cow, rocker-arm,
-//! elephant): 0.896 without refinement, 0.924 after trimming only, 0.929 with both passes.
+//! does not drop. Measured (6-view `eval` IoU, mean over the 14 development models, default
+//! options): 0.911 without refinement, 0.935 with it; the pass before trimming was kept on
+//! all 14 models, the pass after it on 9.
 
 use super::energy::outline::Outline;
 use super::energy::{flatness, nearest, Target};
