@@ -121,6 +121,41 @@ pub fn joined_count(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> u
     edges - d2 + loops
 }
 
+/// The trimming views with their frames, the target's silhouettes and the drawing sizes
+/// of `opts`, for the triangles `(vertices, triangles)`.
+struct Scene {
+    res: usize,
+    radius: f64,
+    close: usize,
+    views: Vec<View>,
+    frames: Vec<Frame>,
+    targets: Vec<Image>,
+}
+
+impl Scene {
+    fn new(vertices: &[Point3], triangles: &[[usize; 3]], opts: &TrimOptions) -> Scene {
+        let res = opts.resolution.max(16);
+        // Thin wires would fall between pixel centres and leak the fill: at least 0.75 px.
+        let radius = (opts.wire_radius * res as f64).max(0.75);
+        let close = ((opts.close * res as f64).round() as usize).max(1);
+        let views: Vec<View> = raster::trim_views();
+        let frames: Vec<Frame> = views.iter().map(|v| Frame::fit(v, vertices, res)).collect();
+        let targets = views
+            .iter()
+            .zip(&frames)
+            .map(|(v, f)| raster::render_triangles(vertices, triangles, v, f))
+            .collect();
+        Scene {
+            res,
+            radius,
+            close,
+            views,
+            frames,
+            targets,
+        }
+    }
+}
+
 /// The trimming score of the drawing of `polylines`: the mean over the 9 trimming views of
 /// the IoU between the filled outer contour of the drawing and the silhouette of the
 /// triangles `(vertices, triangles)`, at the resolution, wire radius and closing of `opts`.
@@ -130,19 +165,14 @@ pub fn score(
     triangles: &[[usize; 3]],
     opts: &TrimOptions,
 ) -> f64 {
-    let res = opts.resolution.max(16);
-    let radius = (opts.wire_radius * res as f64).max(0.75);
-    let close = ((opts.close * res as f64).round() as usize).max(1);
-    let views = raster::trim_views();
+    let sc = Scene::new(vertices, triangles, opts);
     let mut sum = 0.0;
-    for v in &views {
-        let f = Frame::fit(v, vertices, res);
-        let target = raster::render_triangles(vertices, triangles, v, &f);
-        let drawing =
-            raster::render_polylines(polylines.iter().map(|p| p.as_slice()), v, &f, radius);
-        sum += raster::iou(&raster::fill_outer_contour(&drawing, close), &target);
+    for ((v, f), target) in sc.views.iter().zip(&sc.frames).zip(&sc.targets) {
+        let lines = polylines.iter().map(|p| p.as_slice());
+        let drawing = raster::render_polylines(lines, v, f, sc.radius);
+        sum += raster::iou(&raster::fill_outer_contour(&drawing, sc.close), target);
     }
-    sum / views.len() as f64
+    sum / sc.views.len() as f64
 }
 
 /// Trim `polylines` (one per curve, with end nodes `ends`) against the silhouettes of the
@@ -155,17 +185,14 @@ pub fn trim(
     triangles: &[[usize; 3]],
     opts: &TrimOptions,
 ) -> Trimmed {
-    let res = opts.resolution.max(16);
-    // Thin wires would fall between pixel centres and leak the fill: at least 0.75 px.
-    let radius = (opts.wire_radius * res as f64).max(0.75);
-    let close = ((opts.close * res as f64).round() as usize).max(1);
-    let views: Vec<View> = raster::trim_views();
-    let frames: Vec<Frame> = views.iter().map(|v| Frame::fit(v, vertices, res)).collect();
-    let targets: Vec<Image> = views
-        .iter()
-        .zip(&frames)
-        .map(|(v, f)| raster::render_triangles(vertices, triangles, v, f))
-        .collect();
+    let Scene {
+        res,
+        radius,
+        close,
+        views,
+        frames,
+        targets,
+    } = Scene::new(vertices, triangles, opts);
     // Curves drawn once per view; a candidate's drawing is the union of its kept curves.
     let drawn: Vec<Vec<Image>> = views
         .iter()
