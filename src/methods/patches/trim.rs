@@ -185,22 +185,17 @@ pub fn trim(
     triangles: &[[usize; 3]],
     opts: &TrimOptions,
 ) -> Trimmed {
-    let Scene {
-        res,
-        radius,
-        close,
-        views,
-        frames,
-        targets,
-    } = Scene::new(vertices, triangles, opts);
+    let sc = Scene::new(vertices, triangles, opts);
+    let (res, close, targets) = (sc.res, sc.close, &sc.targets);
     // Curves drawn once per view; a candidate's drawing is the union of its kept curves.
-    let drawn: Vec<Vec<Image>> = views
+    let drawn: Vec<Vec<Image>> = sc
+        .views
         .iter()
-        .zip(&frames)
+        .zip(&sc.frames)
         .map(|(v, f)| {
             polylines
                 .iter()
-                .map(|pl| raster::render_polylines([pl.as_slice()], v, f, radius))
+                .map(|pl| raster::render_polylines([pl.as_slice()], v, f, sc.radius))
                 .collect()
         })
         .collect();
