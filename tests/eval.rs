@@ -1,13 +1,8 @@
 //! Integration tests of `wireart eval`.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn model(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/models")
-        .join(name)
-}
+use common::{bin, model, stderr};
 
 #[test]
 fn cube_edges_score_high_in_text_and_json() {
@@ -29,7 +24,7 @@ fn cube_edges_score_high_in_text_and_json() {
     let net = dir.path().join("cube_edges.obj");
     std::fs::write(&net, obj).unwrap();
     let run = |json: bool| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_wireart"));
+        let mut c = bin();
         c.arg("eval").arg(model("cube.obj")).arg(&net);
         if json {
             c.arg("--json");
@@ -37,7 +32,7 @@ fn cube_edges_score_high_in_text_and_json() {
         c.output().unwrap()
     };
     let o = run(true);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["iou_mean"].as_f64().unwrap() > 0.95, "{v}");
     assert!(v["iou_std"].as_f64().unwrap() < 0.03, "{v}");
@@ -52,7 +47,7 @@ fn cube_edges_score_high_in_text_and_json() {
         "{text}"
     );
     // A missing network is bad input.
-    let o = Command::new(env!("CARGO_BIN_EXE_wireart"))
+    let o = bin()
         .arg("eval")
         .arg(model("cube.obj"))
         .arg(dir.path().join("none.json"))
