@@ -168,8 +168,7 @@ impl Outline {
         inset: f64,
     ) -> Outline {
         let n = MESH_RES as i64;
-        let mut masks = Vec::new();
-        let points: Vec<Vec<(f64, f64)>> = views
+        let (points, masks): (Vec<Vec<(f64, f64)>>, Vec<Mask>) = views
             .iter()
             .map(|view| {
                 let frame = raster::Frame::fit(view, vertices, MESH_RES);
@@ -197,19 +196,17 @@ impl Outline {
                         }
                     }
                 }
-                masks.push((frame, img));
-                q
+                let near = Nearest2::new(q.clone());
+                (
+                    q,
+                    Mask {
+                        frame,
+                        image: img,
+                        near,
+                    },
+                )
             })
-            .collect();
-        let masks = masks
-            .into_iter()
-            .zip(&points)
-            .map(|((frame, image), q)| Mask {
-                frame,
-                image,
-                near: Nearest2::new(q.clone()),
-            })
-            .collect();
+            .unzip();
         Outline {
             views,
             points,
