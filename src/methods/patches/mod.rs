@@ -289,67 +289,60 @@ pub fn generate(
         return Err(PatchesError::Diverged);
     }
 
-    // 6a. Refinement of all boundary curves onto the silhouettes, so that trimming chooses
-    // among curves that already trace them; kept only when the trimming score of the whole
-    // network does not drop.
+    // 6. Refinement and trimming, all scored against one rendering of the target's
+    // silhouettes in the trimming views.
     let n_line = opts.points_per_curve.max(2);
     let all: Vec<usize> = (0..template.curves.len()).collect();
     let trim_opts = trim::TrimOptions {
         curves: opts.curves,
         ..opts.trim
     };
+    let scene = trim::Scene::new(&tri_vertices, &tris, &trim_opts);
     let outline =
         energy::outline::Outline::with_views(&target, refine::views(), opts.trim.wire_radius);
+    // One refinement pass over the template curves `ids` drawn as `lines` at controls `x`:
+    // the refined controls, their polylines and trimming score, or `None` when the pass is
+    // off, not finite, or would lower the trimming score.
+    let refined =
+        |x: &[Point3], ids: &[usize], lines: &[Vec<Point3>], ro: &refine::RefineOptions| {
+            if ro.iterations == 0 {
+                return None;
+            }
+            progress.start("refining", 0);
+            let curves: Vec<[usize; 4]> = ids.iter().map(|&c| template.curves[c]).collect();
+            let xr = refine::refine(x, &curves, &target, &outline, ro);
+            let new_lines = curve_polylines(&template, &xr, ids, n_line);
+            let before = scene.score(lines);
+            let after = scene.score(&new_lines);
+            progress.finish();
+            (xr.iter().all(is_finite) && after >= before).then_some((xr, new_lines, after))
+        };
+
+    // 6a. All boundary curves onto the silhouettes, so that trimming chooses among curves
+    // that already trace them.
     let mut x = x;
     let mut polylines = curve_polylines(&template, &x, &all, n_line);
     let mut refined_all = false;
-    if opts.refine_all.iterations > 0 {
-        progress.start("refining", 0);
-        let xr = refine::refine(&x, &template.curves, &target, &outline, &opts.refine_all);
-        let lines = curve_polylines(&template, &xr, &all, n_line);
-        if xr.iter().all(is_finite)
-            && trim::score(&lines, &tri_vertices, &tris, &trim_opts)
-                >= trim::score(&polylines, &tri_vertices, &tris, &trim_opts)
-        {
-            x = xr;
-            polylines = lines;
-            refined_all = true;
-        }
-        progress.finish();
+    if let Some((xr, lines, _)) = refined(&x, &all, &polylines, &opts.refine_all) {
+        x = xr;
+        polylines = lines;
+        refined_all = true;
     }
 
     // 6b. Trimming against the kept parts' triangles.
     let ends: Vec<(usize, usize)> = template.curves.iter().map(|c| (c[0], c[3])).collect();
     progress.start("trimming", 0);
-    let trimmed = trim::trim(
-        &polylines,
-        &ends,
-        template.n_corners,
-        &tri_vertices,
-        &tris,
-        &trim_opts,
-    );
+    let trimmed = trim::trim(&polylines, &ends, template.n_corners, &scene, &trim_opts);
     progress.finish();
 
-    // 6c. Refinement of the kept curves alone, kept only when the trimming score does not
-    // drop.
+    // 6c. The kept curves alone.
     let mut kept_lines: Vec<Vec<Point3>> =
         trimmed.kept.iter().map(|&c| polylines[c].clone()).collect();
     let mut refined_score = None;
-    if opts.refine_kept.iterations > 0 {
-        progress.start("refining", 0);
-        let kept_curves: Vec<[usize; 4]> =
-            trimmed.kept.iter().map(|&c| template.curves[c]).collect();
-        let xr = refine::refine(&x, &kept_curves, &target, &outline, &opts.refine_kept);
-        let lines = curve_polylines(&template, &xr, &trimmed.kept, n_line);
-        let before = trim::score(&kept_lines, &tri_vertices, &tris, &trim_opts);
-        let after = trim::score(&lines, &tri_vertices, &tris, &trim_opts);
-        if xr.iter().all(is_finite) && after >= before {
-            x = xr;
-            kept_lines = lines;
-            refined_score = Some(after);
-        }
-        progress.finish();
+    if let Some((xr, lines, s)) = refined(&x, &trimmed.kept, &kept_lines, &opts.refine_kept) {
+        x = xr;
+        kept_lines = lines;
+        refined_score = Some(s);
     }
 
     // 7. The network in input coordinates.

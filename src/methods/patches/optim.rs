@@ -243,6 +243,12 @@ impl<'a> Problem<'a> {
     }
 }
 
+/// The learning-rate factor of step `it` of `n`: an exponential decay from 1 to
+/// `final_fraction`, `final_fraction^(it / n)`.
+pub(crate) fn decay(final_fraction: f64, it: usize, n: usize) -> f64 {
+    final_fraction.powf(it as f64 / n.max(1) as f64)
+}
+
 /// Adam state over control points.
 pub(crate) struct Adam {
     m: Vec<Vec3>,
@@ -306,7 +312,7 @@ pub fn fit(
             target.weight.clone_from(&stage_weights[s]);
         }
         let (_, _) = problem.evaluate(&x, target, &opts.stages[s], &mut grad);
-        let lr = opts.learning_rate * opts.final_lr_fraction.powf(it as f64 / n.max(1) as f64);
+        let lr = opts.learning_rate * decay(opts.final_lr_fraction, it, n);
         adam.step(&mut x, &grad, lr);
         if it % 16 == 0 {
             progress.set(it as u64);

@@ -31,7 +31,7 @@
 
 use super::energy::outline::Outline;
 use super::energy::{flatness, nearest, Target};
-use super::optim::Adam;
+use super::optim::{decay, Adam};
 use crate::eval::raster::View;
 use crate::geom::{Point3, Vec3};
 
@@ -135,37 +135,57 @@ pub fn anchor_energy(
     e
 }
 
-/// The controls of `curves`, ascending: those the refinement moves.
-fn moved(curves: &[[usize; 4]]) -> Vec<usize> {
-    let mut m: Vec<usize> = curves.iter().flatten().copied().collect();
-    m.sort_unstable();
-    m.dedup();
-    m
+/// One refinement problem: the curves to move, the controls they own, the fit they start
+/// from and what they are drawn towards.
+pub struct Problem<'a> {
+    x0: &'a [Point3],
+    curves: &'a [[usize; 4]],
+    /// The controls of `curves`, ascending: those the refinement moves.
+    moved: Vec<usize>,
+    target: &'a Target,
+    outline: &'a Outline,
+    opts: &'a RefineOptions,
 }
 
-/// Total refinement energy of `curves` at controls `x` (fit result `x0`); overwrites `grad`.
-pub fn energy(
-    x: &[Point3],
-    x0: &[Point3],
-    curves: &[[usize; 4]],
-    target: &Target,
-    outline: &Outline,
-    opts: &RefineOptions,
-    grad: &mut [Vec3],
-) -> f64 {
-    for g in grad.iter_mut() {
-        *g = Vec3::zeros();
+impl<'a> Problem<'a> {
+    /// The refinement of `curves` from the fit `x0`.
+    pub fn new(
+        x0: &'a [Point3],
+        curves: &'a [[usize; 4]],
+        target: &'a Target,
+        outline: &'a Outline,
+        opts: &'a RefineOptions,
+    ) -> Problem<'a> {
+        let mut moved: Vec<usize> = curves.iter().flatten().copied().collect();
+        moved.sort_unstable();
+        moved.dedup();
+        Problem {
+            x0,
+            curves,
+            moved,
+            target,
+            outline,
+            opts,
+        }
     }
-    let a = outline.assign(x, curves);
-    let mut e = opts.outline * outline.energy(x, curves, &a, opts.outline, grad);
-    e += opts.outside * outline.outside_energy(x, curves, opts.outside, grad);
-    let w = outline.samples(x, curves);
-    let mut gw = vec![Vec3::zeros(); w.len()];
-    e += opts.tether * tether_energy(&w, target, opts.tether, &mut gw);
-    outline.backprop(curves, &gw, grad);
-    e += opts.anchor * anchor_energy(x, x0, &moved(curves), opts.anchor, grad);
-    e += opts.flatness * flatness::energy(x, curves, opts.flatness, grad);
-    e
+
+    /// Total refinement energy at controls `x`; overwrites `grad`.
+    pub fn energy(&self, x: &[Point3], grad: &mut [Vec3]) -> f64 {
+        let (curves, outline, opts) = (self.curves, self.outline, self.opts);
+        for g in grad.iter_mut() {
+            *g = Vec3::zeros();
+        }
+        let a = outline.assign(x, curves);
+        let mut e = opts.outline * outline.energy(x, curves, &a, opts.outline, grad);
+        e += opts.outside * outline.outside_energy(x, curves, opts.outside, grad);
+        let w = outline.samples(x, curves);
+        let mut gw = vec![Vec3::zeros(); w.len()];
+        e += opts.tether * tether_energy(&w, self.target, opts.tether, &mut gw);
+        outline.backprop(curves, &gw, grad);
+        e += opts.anchor * anchor_energy(x, self.x0, &self.moved, opts.anchor, grad);
+        e += opts.flatness * flatness::energy(x, curves, opts.flatness, grad);
+        e
+    }
 }
 
 /// Refine the controls of `curves` (the kept boundary curves) from the fit `x0`; controls of
@@ -177,14 +197,18 @@ pub fn refine(
     outline: &Outline,
     opts: &RefineOptions,
 ) -> Vec<Point3> {
+    let problem = Problem::new(x0, curves, target, outline, opts);
     let mut x = x0.to_vec();
     let mut grad = vec![Vec3::zeros(); x.len()];
     let mut adam = Adam::new(x.len());
     let n = opts.iterations;
     for it in 0..n {
-        energy(&x, x0, curves, target, outline, opts, &mut grad);
-        let lr = opts.learning_rate * opts.final_lr_fraction.powf(it as f64 / n.max(1) as f64);
-        adam.step(&mut x, &grad, lr);
+        problem.energy(&x, &mut grad);
+        adam.step(
+            &mut x,
+            &grad,
+            opts.learning_rate * decay(opts.final_lr_fraction, it, n),
+        );
     }
     x
 }
@@ -257,11 +281,12 @@ mod tests {
         assert!(outline.outside_energy(&x, &t.curves, 1.0, &mut gin) > 0.0);
         let opts = RefineOptions::after_trim();
         let mut grad = vec![Vec3::zeros(); x.len()];
-        let e = energy(&x, &x0, &t.curves, &target, &outline, &opts, &mut grad);
+        let problem = Problem::new(&x0, &t.curves, &target, &outline, &opts);
+        let e = problem.energy(&x, &mut grad);
         assert!(e > 0.0 && e.is_finite());
         let value = |y: &[Point3]| {
             let mut g = vec![Vec3::zeros(); y.len()];
-            energy(y, &x0, &t.curves, &target, &outline, &opts, &mut g)
+            problem.energy(y, &mut g)
         };
         testutil::check_against_differences(&x, &grad, &value);
         // Wires well inside every silhouette pay no containment.
@@ -297,8 +322,8 @@ mod tests {
             resolution: 64,
             ..Default::default()
         };
-        let before = trim::score(&lines(&x0), &b.vertices, &b.triangles, &trim_opts);
-        let after = trim::score(&lines(&x), &b.vertices, &b.triangles, &trim_opts);
+        let scene = trim::Scene::new(&b.vertices, &b.triangles, &trim_opts);
+        let (before, after) = (scene.score(&lines(&x0)), scene.score(&lines(&x)));
         assert!(after > before + 0.2, "score {before} → {after}");
         // The wires lie on the box's surface (the tether), short cuts across its corners
         // aside: distance of every sample to the nearest face.

@@ -122,8 +122,9 @@ pub fn joined_count(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> u
 }
 
 /// The trimming views with their frames, the target's silhouettes and the drawing sizes
-/// of `opts`, for the triangles `(vertices, triangles)`.
-struct Scene {
+/// of the [`TrimOptions`] it was built with: rendered once, shared by [`trim`] and by every
+/// [`Scene::score`] of the refinement.
+pub struct Scene {
     res: usize,
     radius: f64,
     close: usize,
@@ -133,7 +134,9 @@ struct Scene {
 }
 
 impl Scene {
-    fn new(vertices: &[Point3], triangles: &[[usize; 3]], opts: &TrimOptions) -> Scene {
+    /// The scene of the triangles `(vertices, triangles)` at the resolution, wire radius and
+    /// closing of `opts`.
+    pub fn new(vertices: &[Point3], triangles: &[[usize; 3]], opts: &TrimOptions) -> Scene {
         let res = opts.resolution.max(16);
         // Thin wires would fall between pixel centres and leak the fill: at least 0.75 px.
         let radius = (opts.wire_radius * res as f64).max(0.75);
@@ -154,38 +157,30 @@ impl Scene {
             targets,
         }
     }
-}
 
-/// The trimming score of the drawing of `polylines`: the mean over the 9 trimming views of
-/// the IoU between the filled outer contour of the drawing and the silhouette of the
-/// triangles `(vertices, triangles)`, at the resolution, wire radius and closing of `opts`.
-pub fn score(
-    polylines: &[Vec<Point3>],
-    vertices: &[Point3],
-    triangles: &[[usize; 3]],
-    opts: &TrimOptions,
-) -> f64 {
-    let sc = Scene::new(vertices, triangles, opts);
-    let mut sum = 0.0;
-    for ((v, f), target) in sc.views.iter().zip(&sc.frames).zip(&sc.targets) {
-        let lines = polylines.iter().map(|p| p.as_slice());
-        let drawing = raster::render_polylines(lines, v, f, sc.radius);
-        sum += raster::iou(&raster::fill_outer_contour(&drawing, sc.close), target);
+    /// The trimming score of the drawing of `polylines`: the mean over the 9 trimming views
+    /// of the IoU between the filled outer contour of the drawing and the target's
+    /// silhouette.
+    pub fn score(&self, polylines: &[Vec<Point3>]) -> f64 {
+        let mut sum = 0.0;
+        for ((v, f), target) in self.views.iter().zip(&self.frames).zip(&self.targets) {
+            let lines = polylines.iter().map(|p| p.as_slice());
+            let drawing = raster::render_polylines(lines, v, f, self.radius);
+            sum += raster::iou(&raster::fill_outer_contour(&drawing, self.close), target);
+        }
+        sum / self.views.len() as f64
     }
-    sum / sc.views.len() as f64
 }
 
-/// Trim `polylines` (one per curve, with end nodes `ends`) against the silhouettes of the
-/// triangles `(vertices, triangles)`.
+/// Trim `polylines` (one per curve, with end nodes `ends`) against the silhouettes of
+/// `sc` (built with the drawing sizes of `opts`).
 pub fn trim(
     polylines: &[Vec<Point3>],
     ends: &[(usize, usize)],
     n_nodes: usize,
-    vertices: &[Point3],
-    triangles: &[[usize; 3]],
+    sc: &Scene,
     opts: &TrimOptions,
 ) -> Trimmed {
-    let sc = Scene::new(vertices, triangles, opts);
     let (res, close, targets) = (sc.res, sc.close, &sc.targets);
     // Curves drawn once per view; a candidate's drawing is the union of its kept curves.
     let drawn: Vec<Vec<Image>> = sc
@@ -375,7 +370,9 @@ mod tests {
             joined: false,
             ..Default::default()
         };
-        let r = trim(&polylines, &ends, t.n_corners, &verts, &tris, &opts);
+        // One scene serves every run below: they differ in nothing it is built from.
+        let scene = Scene::new(&verts, &tris, &opts);
+        let r = trim(&polylines, &ends, t.n_corners, &scene, &opts);
         assert_eq!(r.kept.len(), 40);
         let mut kept = vec![false; ends.len()];
         for &k in &r.kept {
@@ -389,8 +386,7 @@ mod tests {
             &polylines,
             &ends,
             t.n_corners,
-            &verts,
-            &tris,
+            &scene,
             &TrimOptions {
                 lazy: false,
                 ..opts
@@ -404,7 +400,7 @@ mod tests {
             ..opts
         };
         assert_eq!(
-            trim(&polylines, &ends, t.n_corners, &verts, &tris, &strict)
+            trim(&polylines, &ends, t.n_corners, &scene, &strict)
                 .kept
                 .len(),
             48
@@ -416,7 +412,7 @@ mod tests {
             joined: true,
             ..opts
         };
-        let rj = trim(&polylines, &ends, t.n_corners, &verts, &tris, &joined);
+        let rj = trim(&polylines, &ends, t.n_corners, &scene, &joined);
         let mut kept = vec![false; ends.len()];
         for &k in &rj.kept {
             kept[k] = true;
