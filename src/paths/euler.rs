@@ -58,6 +58,45 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
     };
 
     // Step 2: minimum-cost pairing of the curve ends at every node.
+    let pairing = pair_at_nodes(net, &inc, &cost);
+    // The circuits of this transition system: a trail id per transition.
+    let (trail_of, closed) = circuits(&pairing.trans, &pairing.tr_of);
+
+    // Step 3: splice cycles into their neighbours, cheapest first, then join what is left.
+    let mut st = Splicer::new(pairing, trail_of, closed);
+    st.splice_cheapest_first(&cost);
+    st.join_remaining(&cost);
+
+    // The final pairing as a partner per half-edge (VIRT at a path end).
+    let mut partner = st.partners(nh);
+
+    // Step 4: local improvement (2-opt on transitions) that keeps the count.
+    improve(&inc, &mut partner, &cost);
+
+    // Step 5: trace the circuits, cutting at the virtual links.
+    trace_trails(&inc, &partner)
+}
+
+/// The transitions of step 2: every node's curve ends paired up.
+struct Pairing {
+    /// Transitions: pairs of half-edges at one node (`VIRT` for the virtual link).
+    trans: Vec<(usize, usize)>,
+    /// Node of every transition.
+    node_of_trans: Vec<usize>,
+    /// The transition of every half-edge.
+    tr_of: Vec<usize>,
+    /// The transitions at every node.
+    node_trans: Vec<Vec<usize>>,
+}
+
+/// Step 2, transitions: pair the curve ends at every node by a minimum-cost perfect matching
+/// (an odd node's ends get the virtual link as one more end).
+fn pair_at_nodes(
+    net: &WireNetwork,
+    inc: &[Vec<usize>],
+    cost: &dyn Fn(usize, usize) -> f64,
+) -> Pairing {
+    let nh = 2 * net.curves.len();
     let mut trans: Vec<(usize, usize)> = Vec::with_capacity(nh / 2 + net.nodes.len());
     let mut node_of_trans: Vec<usize> = Vec::with_capacity(trans.capacity());
     let mut tr_of = vec![usize::MAX; nh];
@@ -71,7 +110,7 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
         if items.len() % 2 == 1 {
             items.push(VIRT);
         }
-        for (a, b) in matcher.pair(&items, &cost) {
+        for (a, b) in matcher.pair(&items, cost) {
             let t = trans.len();
             trans.push((a, b));
             node_of_trans.push(v);
@@ -83,18 +122,29 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
             }
         }
     }
+    Pairing {
+        trans,
+        node_of_trans,
+        tr_of,
+        node_trans,
+    }
+}
 
-    // The circuits of this transition system: a trail id per transition.
+/// The other half-edge of transition `t`, seen from its half-edge `h`.
+fn partner_in(trans: &[(usize, usize)], t: usize, h: usize) -> usize {
+    let (a, b) = trans[t];
+    if a == h {
+        b
+    } else {
+        a
+    }
+}
+
+/// The circuits of a transition system: a circuit id per transition, and per circuit whether
+/// it is closed (a cycle without virtual links).
+fn circuits(trans: &[(usize, usize)], tr_of: &[usize]) -> (Vec<usize>, Vec<bool>) {
     let mut trail_of = vec![usize::MAX; trans.len()];
     let mut closed: Vec<bool> = Vec::new();
-    let partner = |trans: &[(usize, usize)], t: usize, h: usize| {
-        let (a, b) = trans[t];
-        if a == h {
-            b
-        } else {
-            a
-        }
-    };
     for t0 in 0..trans.len() {
         if trail_of[t0] != usize::MAX {
             continue;
@@ -118,7 +168,7 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
                     break;
                 }
                 trail_of[t] = id;
-                let p = partner(&trans, t, other);
+                let p = partner_in(trans, t, other);
                 if p == VIRT {
                     break;
                 }
@@ -129,117 +179,34 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
             }
         }
     }
+    (trail_of, closed)
+}
 
-    // Step 3: splice cycles into their neighbours, cheapest first.
-    let uf = UnionFind::new(closed.len());
-    let group_closed = closed.clone();
-    let alive = vec![true; trans.len()];
-    let mut heap = BinaryHeap::new();
-    let splice = |trans: &[(usize, usize)], t1: usize, t2: usize| -> (f64, bool) {
-        let (a, b) = trans[t1];
-        let (c, d) = trans[t2];
-        let old = cost(a, b) + cost(c, d);
-        let ca = cost(a, c) + cost(b, d);
-        let cb = cost(a, d) + cost(b, c);
-        if ca <= cb {
-            (ca - old, false)
-        } else {
-            (cb - old, true)
-        }
-    };
-    for ts in &node_trans {
-        if ts.len() > HEAP_DEGREE_MAX {
-            continue;
-        }
-        for (i, &t1) in ts.iter().enumerate() {
-            for &t2 in &ts[i + 1..] {
-                let (g1, g2) = (trail_of[t1], trail_of[t2]);
-                if g1 != g2 && (closed[g1] || closed[g2]) {
-                    let (delta, _) = splice(&trans, t1, t2);
-                    heap.push(Candidate { delta, t1, t2 });
-                }
-            }
-        }
+/// The cost change of re-pairing `t1 = (a,b)` and `t2 = (c,d)`, and whether the cheaper
+/// re-pairing is `(a,d),(b,c)` (true) rather than `(a,c),(b,d)`.
+fn splice_delta(
+    trans: &[(usize, usize)],
+    t1: usize,
+    t2: usize,
+    cost: &dyn Fn(usize, usize) -> f64,
+) -> (f64, bool) {
+    let (a, b) = trans[t1];
+    let (c, d) = trans[t2];
+    let old = cost(a, b) + cost(c, d);
+    let ca = cost(a, c) + cost(b, d);
+    let cb = cost(a, d) + cost(b, c);
+    if ca <= cb {
+        (ca - old, false)
+    } else {
+        (cb - old, true)
     }
-    let mut st = Splicer {
-        trans,
-        node_of_trans,
-        alive,
-        tr_of,
-        trail_of,
-        uf,
-        group_closed,
-    };
-    while let Some(Candidate { t1, t2, .. }) = heap.pop() {
-        if !st.alive[t1] || !st.alive[t2] {
-            continue;
-        }
-        let (g1, g2) = (st.uf.find(st.trail_of[t1]), st.uf.find(st.trail_of[t2]));
-        if g1 == g2 || !(st.group_closed[g1] || st.group_closed[g2]) {
-            continue;
-        }
-        let (_, swap) = splice(&st.trans, t1, t2);
-        let v = st.node_of_trans[t1];
-        let new = st.apply(t1, t2, swap);
-        let list = &mut node_trans[v];
-        list.retain(|&t| st.alive[t]);
-        list.extend_from_slice(&new);
-        if list.len() > HEAP_DEGREE_MAX {
-            continue;
-        }
-        let g = st.uf.find(st.trail_of[new[0]]);
-        for &tn in &new {
-            for &t in list.iter() {
-                if t == new[0] || t == new[1] {
-                    continue;
-                }
-                let gt = st.uf.find(st.trail_of[t]);
-                if gt != g && (st.group_closed[g] || st.group_closed[gt]) {
-                    let (delta, _) = splice(&st.trans, tn, t);
-                    heap.push(Candidate {
-                        delta,
-                        t1: tn.min(t),
-                        t2: tn.max(t),
-                    });
-                }
-            }
-        }
-    }
-    // Final pass: at every node, join every remaining cycle to the node's first group.
-    for slot in node_trans.iter_mut() {
-        let mut list: Vec<usize> = slot.iter().copied().filter(|&t| st.alive[t]).collect();
-        let mut k = 1;
-        while k < list.len() {
-            let (anchor, t) = (list[0], list[k]);
-            let (ga, gt) = (st.uf.find(st.trail_of[anchor]), st.uf.find(st.trail_of[t]));
-            if ga != gt && (st.group_closed[ga] || st.group_closed[gt]) {
-                let (_, swap) = splice(&st.trans, anchor, t);
-                let new = st.apply(anchor, t, swap);
-                list[0] = new[0];
-                list[k] = new[1];
-            }
-            k += 1;
-        }
-        *slot = list;
-    }
+}
 
-    // The final pairing as a partner per half-edge (VIRT at a path end).
-    let mut partner = vec![VIRT; nh];
-    for (t, &(x, y)) in st.trans.iter().enumerate() {
-        if st.alive[t] {
-            if x != VIRT {
-                partner[x] = y;
-            }
-            if y != VIRT {
-                partner[y] = x;
-            }
-        }
-    }
-
-    // Step 4: local improvement (2-opt on transitions) that keeps the count.
-    improve(&inc, &mut partner, &cost);
-
-    // Step 5: trace the circuits, cutting at the virtual links.
+/// Step 5: trace the circuits of the final pairing, cutting at the virtual links; open
+/// trails first (from their virtual link at the lowest-numbered odd node), then the closed
+/// ones, sorted by their lowest curve index.
+fn trace_trails(inc: &[Vec<usize>], partner: &[usize]) -> Vec<Trail> {
+    let nh = partner.len();
     let mut used = vec![false; nh];
     let mut trails: Vec<(usize, Trail)> = Vec::new();
     let walk = |start: usize, used: &mut Vec<bool>| -> Trail {
@@ -263,7 +230,7 @@ pub(crate) fn compose(net: &WireNetwork, geo: &Geometry) -> Vec<Trail> {
         }
     };
     // Open trails from their virtual link at the lowest-numbered odd node.
-    for hs in &inc {
+    for hs in inc {
         for &h in hs {
             if partner[h] == VIRT && !used[h] {
                 let tr = walk(h, &mut used);
@@ -298,16 +265,56 @@ const IMPROVE_PASSES: usize = 3;
 /// relabelling work is capped at a few times the network size.
 fn improve(inc: &[Vec<usize>], partner: &mut [usize], cost: &dyn Fn(usize, usize) -> f64) {
     let nh = partner.len();
-    let mut trail = vec![usize::MAX; nh];
-    let mut depart = vec![false; nh];
-    let mut next_id = 0usize;
-    // Label the trail through half-edge `h` (walking so that `h` departs); returns its size.
-    let label = |h: usize,
-                 partner: &[usize],
-                 trail: &mut [usize],
-                 depart: &mut [bool],
-                 id: usize|
-     -> usize {
+    let mut labels = TrailLabels::new(partner);
+    let mut budget = 8 * nh + 64;
+    for _ in 0..IMPROVE_PASSES {
+        let mut improved = false;
+        for hs in inc {
+            if hs.len() < 3 {
+                // One transition at the node: nothing to re-pair.
+                continue;
+            }
+            improved |= improve_node(hs, partner, cost, &mut labels, &mut budget);
+        }
+        if !improved || budget == 0 {
+            break;
+        }
+    }
+}
+
+/// Which trail every half-edge lies on, and whether the trail departs through it.
+struct TrailLabels {
+    /// Trail id per half-edge.
+    trail: Vec<usize>,
+    /// True when the trail leaves the node through the half-edge.
+    depart: Vec<bool>,
+    /// The next unused trail id.
+    next_id: usize,
+}
+
+impl TrailLabels {
+    /// Label every trail of the pairing `partner`.
+    fn new(partner: &[usize]) -> TrailLabels {
+        let nh = partner.len();
+        let mut labels = TrailLabels {
+            trail: vec![usize::MAX; nh],
+            depart: vec![false; nh],
+            next_id: 0,
+        };
+        for h in 0..nh {
+            if labels.trail[h] == usize::MAX {
+                labels.label(h, partner);
+            }
+        }
+        labels
+    }
+
+    /// Label the trail through half-edge `h` with a fresh id (walking so that `h` departs);
+    /// returns its size.
+    fn label(&mut self, h: usize, partner: &[usize]) -> usize {
+        let id = self.next_id;
+        self.next_id += 1;
+        let (trail, depart) = (&mut self.trail, &mut self.depart);
         let mut n = 0;
         let mut cur = h;
         loop {
@@ -336,87 +343,90 @@ fn improve(inc: &[Vec<usize>], partner: &mut [usize], cost: &dyn Fn(usize, usize
             x = partner[x ^ 1];
         }
         n
-    };
-    for h in 0..nh {
-        if trail[h] == usize::MAX {
-            label(h, partner, &mut trail, &mut depart, next_id);
-            next_id += 1;
-        }
     }
-    let mut budget = 8 * nh + 64;
-    let mut ends: Vec<usize> = Vec::new();
-    for _ in 0..IMPROVE_PASSES {
-        let mut improved = false;
-        for hs in inc {
-            if hs.len() < 3 {
-                // One transition at the node: nothing to re-pair.
+}
+
+/// One 2-opt sweep over the pairs of transitions at a node whose curve ends are `hs`;
+/// accepted moves re-pair `partner` and relabel their trails. True when a move was made.
+fn improve_node(
+    hs: &[usize],
+    partner: &mut [usize],
+    cost: &dyn Fn(usize, usize) -> f64,
+    labels: &mut TrailLabels,
+    budget: &mut usize,
+) -> bool {
+    let mut improved = false;
+    for k1 in 0..hs.len() {
+        for k2 in k1 + 1..hs.len() {
+            let (h1, h2) = (hs[k1], hs[k2]);
+            let (p1, p2) = (partner[h1], partner[h2]);
+            // Skip the same transition, and visit each pair of transitions once.
+            if p1 == h2 || (p1 != VIRT && p1 < h1) || (p2 != VIRT && p2 < h2) {
                 continue;
             }
-            // The transitions at the node as (arriving, leaving); VIRT takes the free role.
-            ends.clear();
-            ends.extend_from_slice(hs);
-            let mut k1 = 0;
-            while k1 < ends.len() {
-                let mut k2 = k1 + 1;
-                while k2 < ends.len() {
-                    let (h1, h2) = (ends[k1], ends[k2]);
-                    let (p1, p2) = (partner[h1], partner[h2]);
-                    // Skip the same transition, and visit each pair of transitions once.
-                    if p1 == h2 || (p1 != VIRT && p1 < h1) || (p2 != VIRT && p2 < h2) {
-                        k2 += 1;
-                        continue;
-                    }
-                    let orient = |h: usize, p: usize| {
-                        if depart[h] {
-                            (p, h)
-                        } else {
-                            (h, p)
-                        }
-                    };
-                    let (a, b) = orient(h1, p1);
-                    let (c, d) = orient(h2, p2);
-                    let old = cost(a, b) + cost(c, d);
-                    let same = trail[h1] == trail[h2];
-                    let ac = cost(a, c) + cost(b, d);
-                    let ad = if same {
-                        f64::INFINITY
-                    } else {
-                        cost(a, d) + cost(b, c)
-                    };
-                    let (new, pairs) = if ac <= ad {
-                        (ac, [(a, c), (b, d)])
-                    } else {
-                        (ad, [(a, d), (b, c)])
-                    };
-                    if new < old - 1e-9 && budget > 0 {
-                        for (x, y) in pairs {
-                            if x != VIRT {
-                                partner[x] = y;
-                            }
-                            if y != VIRT {
-                                partner[y] = x;
-                            }
-                        }
-                        improved = true;
-                        // Relabel the trail(s) through the four ends.
-                        for h in [a, b, c, d] {
-                            if h == VIRT {
-                                continue;
-                            }
-                            let n = label(h, partner, &mut trail, &mut depart, next_id);
-                            next_id += 1;
-                            budget = budget.saturating_sub(n);
-                        }
-                    }
-                    k2 += 1;
+            let Some((ends, pairs)) = cheaper_pairing(h1, p1, h2, p2, labels, cost) else {
+                continue;
+            };
+            if *budget == 0 {
+                continue;
+            }
+            for (x, y) in pairs {
+                if x != VIRT {
+                    partner[x] = y;
                 }
-                k1 += 1;
+                if y != VIRT {
+                    partner[y] = x;
+                }
+            }
+            improved = true;
+            // Relabel the trail(s) through the four ends.
+            for h in ends {
+                if h == VIRT {
+                    continue;
+                }
+                let n = labels.label(h, partner);
+                *budget = budget.saturating_sub(n);
             }
         }
-        if !improved || budget == 0 {
-            break;
-        }
     }
+    improved
+}
+
+/// The transitions `h1–p1` and `h2–p2` at one node oriented as `a→b`, `c→d`; when a
+/// re-pairing that keeps the paths (see [`improve`]) lowers their summed cost, the ends
+/// `[a, b, c, d]` and the new pairs.
+fn cheaper_pairing(
+    h1: usize,
+    p1: usize,
+    h2: usize,
+    p2: usize,
+    labels: &TrailLabels,
+    cost: &dyn Fn(usize, usize) -> f64,
+) -> Option<([usize; 4], [(usize, usize); 2])> {
+    // The transitions at the node as (arriving, leaving); VIRT takes the free role.
+    let orient = |h: usize, p: usize| {
+        if labels.depart[h] {
+            (p, h)
+        } else {
+            (h, p)
+        }
+    };
+    let (a, b) = orient(h1, p1);
+    let (c, d) = orient(h2, p2);
+    let old = cost(a, b) + cost(c, d);
+    let same = labels.trail[h1] == labels.trail[h2];
+    let ac = cost(a, c) + cost(b, d);
+    let ad = if same {
+        f64::INFINITY
+    } else {
+        cost(a, d) + cost(b, c)
+    };
+    let (new, pairs) = if ac <= ad {
+        (ac, [(a, c), (b, d)])
+    } else {
+        (ad, [(a, d), (b, c)])
+    };
+    (new < old - 1e-9).then_some(([a, b, c, d], pairs))
 }
 
 /// The half-edges at every node, in increasing order (a loop contributes both its ends).
@@ -535,6 +545,8 @@ struct Splicer {
     trans: Vec<(usize, usize)>,
     /// Node of every transition.
     node_of_trans: Vec<usize>,
+    /// The transitions at every node (dead ones are dropped when the node is next touched).
+    node_trans: Vec<Vec<usize>>,
     /// False once a transition has been re-paired.
     alive: Vec<bool>,
     /// The live transition of every half-edge.
@@ -548,6 +560,124 @@ struct Splicer {
 }
 
 impl Splicer {
+    /// The splicing state of the step-2 pairing whose circuits are `trail_of` / `closed`.
+    fn new(p: Pairing, trail_of: Vec<usize>, closed: Vec<bool>) -> Splicer {
+        let alive = vec![true; p.trans.len()];
+        Splicer {
+            uf: UnionFind::new(closed.len()),
+            group_closed: closed,
+            trans: p.trans,
+            node_of_trans: p.node_of_trans,
+            node_trans: p.node_trans,
+            alive,
+            tr_of: p.tr_of,
+            trail_of,
+        }
+    }
+
+    /// Step 3, heap phase: splice candidates (pairs of transitions at a node on different
+    /// circuits, one of them a cycle) taken cheapest cost increase first, with lazy deletion.
+    fn splice_cheapest_first(&mut self, cost: &dyn Fn(usize, usize) -> f64) {
+        let mut heap = BinaryHeap::new();
+        for ts in &self.node_trans {
+            if ts.len() > HEAP_DEGREE_MAX {
+                continue;
+            }
+            for (i, &t1) in ts.iter().enumerate() {
+                for &t2 in &ts[i + 1..] {
+                    let (g1, g2) = (self.trail_of[t1], self.trail_of[t2]);
+                    if g1 != g2 && (self.group_closed[g1] || self.group_closed[g2]) {
+                        let (delta, _) = splice_delta(&self.trans, t1, t2, cost);
+                        heap.push(Candidate { delta, t1, t2 });
+                    }
+                }
+            }
+        }
+        while let Some(Candidate { t1, t2, .. }) = heap.pop() {
+            if !self.alive[t1] || !self.alive[t2] {
+                continue;
+            }
+            let (g1, g2) = (
+                self.uf.find(self.trail_of[t1]),
+                self.uf.find(self.trail_of[t2]),
+            );
+            if g1 == g2 || !(self.group_closed[g1] || self.group_closed[g2]) {
+                continue;
+            }
+            let (_, swap) = splice_delta(&self.trans, t1, t2, cost);
+            let v = self.node_of_trans[t1];
+            let new = self.apply(t1, t2, swap);
+            let alive = &self.alive;
+            let list = &mut self.node_trans[v];
+            list.retain(|&t| alive[t]);
+            list.extend_from_slice(&new);
+            if list.len() > HEAP_DEGREE_MAX {
+                continue;
+            }
+            let list = &self.node_trans[v];
+            let g = self.uf.find(self.trail_of[new[0]]);
+            for &tn in &new {
+                for &t in list.iter() {
+                    if t == new[0] || t == new[1] {
+                        continue;
+                    }
+                    let gt = self.uf.find(self.trail_of[t]);
+                    if gt != g && (self.group_closed[g] || self.group_closed[gt]) {
+                        let (delta, _) = splice_delta(&self.trans, tn, t, cost);
+                        heap.push(Candidate {
+                            delta,
+                            t1: tn.min(t),
+                            t2: tn.max(t),
+                        });
+                    }
+                }
+            }
+        }
+    }
+
+    /// Step 3, final pass: at every node, join every remaining cycle to the node's first group.
+    fn join_remaining(&mut self, cost: &dyn Fn(usize, usize) -> f64) {
+        for v in 0..self.node_trans.len() {
+            let mut list: Vec<usize> = self.node_trans[v]
+                .iter()
+                .copied()
+                .filter(|&t| self.alive[t])
+                .collect();
+            let mut k = 1;
+            while k < list.len() {
+                let (anchor, t) = (list[0], list[k]);
+                let (ga, gt) = (
+                    self.uf.find(self.trail_of[anchor]),
+                    self.uf.find(self.trail_of[t]),
+                );
+                if ga != gt && (self.group_closed[ga] || self.group_closed[gt]) {
+                    let (_, swap) = splice_delta(&self.trans, anchor, t, cost);
+                    let new = self.apply(anchor, t, swap);
+                    list[0] = new[0];
+                    list[k] = new[1];
+                }
+                k += 1;
+            }
+            self.node_trans[v] = list;
+        }
+    }
+
+    /// The live pairing as a partner per half-edge (`VIRT` at a path end), `nh` half-edges.
+    fn partners(&self, nh: usize) -> Vec<usize> {
+        let mut partner = vec![VIRT; nh];
+        for (t, &(x, y)) in self.trans.iter().enumerate() {
+            if self.alive[t] {
+                if x != VIRT {
+                    partner[x] = y;
+                }
+                if y != VIRT {
+                    partner[y] = x;
+                }
+            }
+        }
+        partner
+    }
+
     /// Re-pair `t1 = (a,b)` and `t2 = (c,d)` (same node) as `(a,c),(b,d)` or, with `swap`,
     /// `(a,d),(b,c)`, merging their groups; returns the two new transitions.
     fn apply(&mut self, t1: usize, t2: usize, swap: bool) -> [usize; 2] {
