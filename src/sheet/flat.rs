@@ -367,24 +367,7 @@ pub fn flat_pages(fw: &FlatWire, info: &FlatInfo, paper: Paper, fit: bool) -> Ve
         pw - 2.0 * MARGIN,
         ph - 2.0 * MARGIN - HEADER_H - FOOTER_H,
     );
-    // Choose the rotation (5° steps): with the fewest tiles, then the smallest box; with
-    // `fit`, the one that allows the largest scale.
-    let mut best: Option<((usize, f64), f64)> = None;
-    for k in 0..36 {
-        let alpha = k as f64 * 5f64.to_radians();
-        let (mn, mx) = fw.rotated(alpha).bounds();
-        let (bw, bh) = (mx[0] - mn[0] + 2.0 * PAD, mx[1] - mn[1] + 2.0 * PAD);
-        let n = tiles_along(bw, area.w, OVERLAP) * tiles_along(bh, area.h, OVERLAP);
-        let key = if fit {
-            (n.min(2), -(area.w / bw).min(area.h / bh))
-        } else {
-            (n, bw * bh)
-        };
-        if best.is_none_or(|(bk, _)| key.0 < bk.0 || (key.0 == bk.0 && key.1 < bk.1 - 1e-9)) {
-            best = Some((key, alpha));
-        }
-    }
-    let alpha = best.expect("36 candidates").1;
+    let alpha = best_rotation(fw, area, fit);
     let fw = fw.rotated(alpha);
     let (mn, mx) = fw.bounds();
     let (bw, bh) = (mx[0] - mn[0] + 2.0 * PAD, mx[1] - mn[1] + 2.0 * PAD);
@@ -411,177 +394,263 @@ pub fn flat_pages(fw: &FlatWire, info: &FlatInfo, paper: Paper, fit: bool) -> Ve
         Rect::new(0.0, 0.0, bw * scale, bh * scale),
     );
     let stroke = info.wire_diameter_mm.unwrap_or(0.8).clamp(0.3, 3.0) * scale.max(0.3);
+    let sheet = Tiling {
+        fw: &fw,
+        info,
+        paper,
+        area,
+        size: [bw, bh],
+        tiles: [nx, ny],
+        scale,
+        whole,
+        labels,
+        stroke,
+    };
 
     let mut pages = Vec::new();
-    let total = nx * ny;
     for row in 0..ny {
         for col in 0..nx {
-            let mut page = Page::new(paper);
-            // Window of the drawing this tile shows, and its offset onto the page.
-            let wx = col as f64 * (area.w - OVERLAP);
-            let wy = row as f64 * (area.h - OVERLAP);
-            let (dx, dy) = if total == 1 {
-                // Centre a single page.
-                (
-                    area.x + (area.w - bw * scale) / 2.0,
-                    area.y + (area.h - bh * scale) / 2.0,
-                )
-            } else {
-                (area.x - wx, area.y - wy)
-            };
-            let m = Map {
-                o: [whole.o[0] + dx, whole.o[1] + dy],
-                s: scale,
-            };
-            header(&mut page, info, row, col, nx, ny, scale, &fw);
-            let clip_id = page.next_id("tile");
-            page.add_def(
-                ClipPath::new().set("id", clip_id.clone()).add(
-                    Rectangle::new()
-                        .set("x", num(area.x))
-                        .set("y", num(area.y))
-                        .set("width", num(area.w))
-                        .set("height", num(area.h)),
-                ),
-            );
-            let mut g = Group::new().set("clip-path", format!("url(#{clip_id})"));
-            // Die circles (dashed) and the arcs in red over the black wire.
-            for b in &fw.bends {
-                if fw.radius > 0.0 {
-                    let c = m.p(b.centre);
-                    g = g.add(
-                        Circle::new()
-                            .set("cx", num(c[0]))
-                            .set("cy", num(c[1]))
-                            .set("r", num(fw.radius * scale))
-                            .set("fill", "none")
-                            .set("stroke", "#999999")
-                            .set("stroke-width", 0.2)
-                            .set("stroke-dasharray", "1 1"),
-                    );
-                }
-            }
-            g = g.add(
-                Path::new()
-                    .set("id", format!("wire-{:02}-1to1", info.number))
-                    .set("d", wire_path_data(&fw, m))
-                    .set("fill", "none")
-                    .set("stroke", "black")
-                    .set("stroke-width", num(stroke))
-                    .set("stroke-linejoin", "round"),
-            );
-            for s in &fw.segs {
-                if let Seg::Arc { .. } = s {
-                    let one = FlatWire {
-                        segs: vec![*s],
-                        bends: vec![],
-                        corners: vec![arc_start(s)],
-                        radius: fw.radius,
-                    };
-                    g = g.add(
-                        Path::new()
-                            .set("d", wire_path_data(&one, m))
-                            .set("fill", "none")
-                            .set("stroke", "#d62728")
-                            .set("stroke-width", num(stroke)),
-                    );
-                }
-            }
-            // Tangent ticks across the wire at each arc's ends.
-            for b in &fw.bends {
-                for e in b.ends {
-                    let v = [e[0] - b.centre[0], e[1] - b.centre[1]];
-                    let l = v[0].hypot(v[1]).max(1e-9);
-                    let u = [v[0] / l, v[1] / l];
-                    let a = m.p(add(e, u, 2.5 / scale));
-                    let z = m.p(add(e, u, -2.5 / scale));
-                    g = g.add(line_el(a, z, 0.3, "#d62728"));
-                }
-            }
-            // Start and end markers.
-            let s0 = m.p(fw.corners[0]);
-            g = g.add(
-                Circle::new()
-                    .set("cx", num(s0[0]))
-                    .set("cy", num(s0[1]))
-                    .set("r", 1.5)
-                    .set("fill", "#1f77b4"),
-            );
-            let e0 = m.p(*fw.corners.last().expect("end"));
-            g = g.add(
-                Rectangle::new()
-                    .set("x", num(e0[0] - 1.3))
-                    .set("y", num(e0[1] - 1.3))
-                    .set("width", 2.6)
-                    .set("height", 2.6)
-                    .set("fill", "#1f77b4"),
-            );
-            for j in info.junctions {
-                let q = m.p(fw.corner_point_at(j.s_mm));
-                g = g.add(
-                    Circle::new()
-                        .set("cx", num(q[0]))
-                        .set("cy", num(q[1]))
-                        .set("r", 1.6)
-                        .set("fill", "none")
-                        .set("stroke", "#2ca02c")
-                        .set("stroke-width", 0.5),
-                );
-            }
-            page.add(g);
-            // Registration crosses in the overlap strips, at shared drawing coordinates.
-            if total > 1 {
-                let window = Rect::new(wx, wy, area.w, area.h);
-                for k in 1..nx {
-                    let x = k as f64 * (area.w - OVERLAP) + OVERLAP / 2.0;
-                    for r in 0..ny {
-                        for f in [0.25, 0.75] {
-                            let y = r as f64 * (area.h - OVERLAP) + area.h * f;
-                            cross(&mut page, window, [x, y], [dx, dy]);
-                        }
-                    }
-                }
-                for k in 1..ny {
-                    let y = k as f64 * (area.h - OVERLAP) + OVERLAP / 2.0;
-                    for c in 0..nx {
-                        for f in [0.25, 0.75] {
-                            let x = c as f64 * (area.w - OVERLAP) + area.w * f;
-                            cross(&mut page, window, [x, y], [dx, dy]);
-                        }
-                    }
-                }
-                // Dashed lines at the overlap edges this tile shares with its neighbours.
-                let dash = |page: &mut Page, a: [f64; 2], b: [f64; 2]| {
-                    page.add(line_el(a, b, 0.2, "#777777").set("stroke-dasharray", "2 2"));
-                };
-                if col + 1 < nx {
-                    let x = area.right() - OVERLAP;
-                    dash(&mut page, [x, area.y], [x, area.bottom()]);
-                }
-                if row + 1 < ny {
-                    let y = area.bottom() - OVERLAP;
-                    dash(&mut page, [area.x, y], [area.right(), y]);
-                }
-            }
-            // Labels whose box lies wholly inside this tile.
-            for l in &labels {
-                let a = [l.anchor[0] + dx, l.anchor[1] + dy];
-                let b = text_box(a[0], a[1], l.size, Anchor::Start, &l.text);
-                if area.contains(&b) {
-                    if let Some(q) = l.leader {
-                        let q = [q[0] + dx, q[1] + dy];
-                        // From the mark to the nearest point of the label's box.
-                        let e = [q[0].clamp(b.x, b.right()), q[1].clamp(b.y, b.bottom())];
-                        page.line(q, e, 0.15, l.colour);
-                    }
-                    page.text_styled(a[0], a[1], l.size, Anchor::Start, &l.text, "bold", l.colour);
-                }
-            }
-            footer(&mut page, paper, scale, fw.radius);
-            pages.push(page.finish());
+            pages.push(sheet.tile_page(row, col));
         }
     }
     pages
+}
+
+/// Choose the rotation (5° steps): with the fewest tiles, then the smallest box; with
+/// `fit`, the one that allows the largest scale.
+fn best_rotation(fw: &FlatWire, area: Rect, fit: bool) -> f64 {
+    let mut best: Option<((usize, f64), f64)> = None;
+    for k in 0..36 {
+        let alpha = k as f64 * 5f64.to_radians();
+        let (mn, mx) = fw.rotated(alpha).bounds();
+        let (bw, bh) = (mx[0] - mn[0] + 2.0 * PAD, mx[1] - mn[1] + 2.0 * PAD);
+        let n = tiles_along(bw, area.w, OVERLAP) * tiles_along(bh, area.h, OVERLAP);
+        let key = if fit {
+            (n.min(2), -(area.w / bw).min(area.h / bh))
+        } else {
+            (n, bw * bh)
+        };
+        if best.is_none_or(|(bk, _)| key.0 < bk.0 || (key.0 == bk.0 && key.1 < bk.1 - 1e-9)) {
+            best = Some((key, alpha));
+        }
+    }
+    best.expect("36 candidates").1
+}
+
+/// The rotated wire laid out over its pages: what every tile of it draws from.
+struct Tiling<'a> {
+    /// The wire, rotated.
+    fw: &'a FlatWire,
+    info: &'a FlatInfo<'a>,
+    paper: Paper,
+    /// The drawing area of a page.
+    area: Rect,
+    /// The padded box of the wire, mm (unscaled).
+    size: [f64; 2],
+    /// Tile columns and rows.
+    tiles: [usize; 2],
+    scale: f64,
+    /// Drawing mm to page mm of the whole (untiled) drawing.
+    whole: Map,
+    /// Labels in whole-drawing coordinates.
+    labels: Vec<Label>,
+    /// Stroke width of the wire, mm.
+    stroke: f64,
+}
+
+impl Tiling<'_> {
+    /// The SVG of the tile at `row`, `col`.
+    fn tile_page(&self, row: usize, col: usize) -> String {
+        let (area, scale, fw) = (self.area, self.scale, self.fw);
+        let ([nx, ny], [bw, bh]) = (self.tiles, self.size);
+        let total = nx * ny;
+        let mut page = Page::new(self.paper);
+        // Window of the drawing this tile shows, and its offset onto the page.
+        let wx = col as f64 * (area.w - OVERLAP);
+        let wy = row as f64 * (area.h - OVERLAP);
+        let (dx, dy) = if total == 1 {
+            // Centre a single page.
+            (
+                area.x + (area.w - bw * scale) / 2.0,
+                area.y + (area.h - bh * scale) / 2.0,
+            )
+        } else {
+            (area.x - wx, area.y - wy)
+        };
+        let m = Map {
+            o: [self.whole.o[0] + dx, self.whole.o[1] + dy],
+            s: scale,
+        };
+        header(&mut page, self.info, row, col, nx, ny, scale, fw);
+        let clip_id = page.next_id("tile");
+        page.add_def(
+            ClipPath::new().set("id", clip_id.clone()).add(
+                Rectangle::new()
+                    .set("x", num(area.x))
+                    .set("y", num(area.y))
+                    .set("width", num(area.w))
+                    .set("height", num(area.h)),
+            ),
+        );
+        let g = Group::new().set("clip-path", format!("url(#{clip_id})"));
+        page.add(self.marks(self.wire(g, m), m));
+        if total > 1 {
+            self.registration(&mut page, row, col, Rect::new(wx, wy, area.w, area.h), [dx, dy]);
+        }
+        self.tile_labels(&mut page, [dx, dy]);
+        footer(&mut page, self.paper, scale, fw.radius);
+        page.finish()
+    }
+
+    /// Die circles (dashed) and the arcs in red over the black wire.
+    fn wire(&self, mut g: Group, m: Map) -> Group {
+        let (fw, scale, stroke) = (self.fw, self.scale, self.stroke);
+        for b in &fw.bends {
+            if fw.radius > 0.0 {
+                let c = m.p(b.centre);
+                g = g.add(
+                    Circle::new()
+                        .set("cx", num(c[0]))
+                        .set("cy", num(c[1]))
+                        .set("r", num(fw.radius * scale))
+                        .set("fill", "none")
+                        .set("stroke", "#999999")
+                        .set("stroke-width", 0.2)
+                        .set("stroke-dasharray", "1 1"),
+                );
+            }
+        }
+        g = g.add(
+            Path::new()
+                .set("id", format!("wire-{:02}-1to1", self.info.number))
+                .set("d", wire_path_data(fw, m))
+                .set("fill", "none")
+                .set("stroke", "black")
+                .set("stroke-width", num(stroke))
+                .set("stroke-linejoin", "round"),
+        );
+        for s in &fw.segs {
+            if let Seg::Arc { .. } = s {
+                let one = FlatWire {
+                    segs: vec![*s],
+                    bends: vec![],
+                    corners: vec![arc_start(s)],
+                    radius: fw.radius,
+                };
+                g = g.add(
+                    Path::new()
+                        .set("d", wire_path_data(&one, m))
+                        .set("fill", "none")
+                        .set("stroke", "#d62728")
+                        .set("stroke-width", num(stroke)),
+                );
+            }
+        }
+        g
+    }
+
+    /// Tangent ticks at each arc's ends, the start and end markers and the junction circles.
+    fn marks(&self, mut g: Group, m: Map) -> Group {
+        let (fw, scale) = (self.fw, self.scale);
+        // Tangent ticks across the wire at each arc's ends.
+        for b in &fw.bends {
+            for e in b.ends {
+                let v = [e[0] - b.centre[0], e[1] - b.centre[1]];
+                let l = v[0].hypot(v[1]).max(1e-9);
+                let u = [v[0] / l, v[1] / l];
+                let a = m.p(add(e, u, 2.5 / scale));
+                let z = m.p(add(e, u, -2.5 / scale));
+                g = g.add(line_el(a, z, 0.3, "#d62728"));
+            }
+        }
+        // Start and end markers.
+        let s0 = m.p(fw.corners[0]);
+        g = g.add(
+            Circle::new()
+                .set("cx", num(s0[0]))
+                .set("cy", num(s0[1]))
+                .set("r", 1.5)
+                .set("fill", "#1f77b4"),
+        );
+        let e0 = m.p(*fw.corners.last().expect("end"));
+        g = g.add(
+            Rectangle::new()
+                .set("x", num(e0[0] - 1.3))
+                .set("y", num(e0[1] - 1.3))
+                .set("width", 2.6)
+                .set("height", 2.6)
+                .set("fill", "#1f77b4"),
+        );
+        for j in self.info.junctions {
+            let q = m.p(fw.corner_point_at(j.s_mm));
+            g = g.add(
+                Circle::new()
+                    .set("cx", num(q[0]))
+                    .set("cy", num(q[1]))
+                    .set("r", 1.6)
+                    .set("fill", "none")
+                    .set("stroke", "#2ca02c")
+                    .set("stroke-width", 0.5),
+            );
+        }
+        g
+    }
+
+    /// Registration crosses in the overlap strips, at shared drawing coordinates, and dashed
+    /// lines at the overlap edges the tile at `row`, `col` (showing `window`, offset `d`)
+    /// shares with its neighbours.
+    fn registration(&self, page: &mut Page, row: usize, col: usize, window: Rect, d: [f64; 2]) {
+        let area = self.area;
+        let [nx, ny] = self.tiles;
+        for k in 1..nx {
+            let x = k as f64 * (area.w - OVERLAP) + OVERLAP / 2.0;
+            for r in 0..ny {
+                for f in [0.25, 0.75] {
+                    let y = r as f64 * (area.h - OVERLAP) + area.h * f;
+                    cross(page, window, [x, y], d);
+                }
+            }
+        }
+        for k in 1..ny {
+            let y = k as f64 * (area.h - OVERLAP) + OVERLAP / 2.0;
+            for c in 0..nx {
+                for f in [0.25, 0.75] {
+                    let x = c as f64 * (area.w - OVERLAP) + area.w * f;
+                    cross(page, window, [x, y], d);
+                }
+            }
+        }
+        // Dashed lines at the overlap edges this tile shares with its neighbours.
+        let dash = |page: &mut Page, a: [f64; 2], b: [f64; 2]| {
+            page.add(line_el(a, b, 0.2, "#777777").set("stroke-dasharray", "2 2"));
+        };
+        if col + 1 < nx {
+            let x = area.right() - OVERLAP;
+            dash(page, [x, area.y], [x, area.bottom()]);
+        }
+        if row + 1 < ny {
+            let y = area.bottom() - OVERLAP;
+            dash(page, [area.x, y], [area.right(), y]);
+        }
+    }
+
+    /// The labels whose box lies wholly inside the tile offset by `d`.
+    fn tile_labels(&self, page: &mut Page, d: [f64; 2]) {
+        let (dx, dy) = (d[0], d[1]);
+        for l in &self.labels {
+            let a = [l.anchor[0] + dx, l.anchor[1] + dy];
+            let b = text_box(a[0], a[1], l.size, Anchor::Start, &l.text);
+            if self.area.contains(&b) {
+                if let Some(q) = l.leader {
+                    let q = [q[0] + dx, q[1] + dy];
+                    // From the mark to the nearest point of the label's box.
+                    let e = [q[0].clamp(b.x, b.right()), q[1].clamp(b.y, b.bottom())];
+                    page.line(q, e, 0.15, l.colour);
+                }
+                page.text_styled(a[0], a[1], l.size, Anchor::Start, &l.text, "bold", l.colour);
+            }
+        }
+    }
 }
 
 fn arc_start(s: &Seg) -> [f64; 2] {
