@@ -703,9 +703,32 @@ pub fn remesh(
     }
     let (lo, hi) = (0.8 * target, 4.0 / 3.0 * target);
     let mut d = DynMesh::from_mesh(work);
-    // Features of the starting mesh.
-    let cos_lim = opts.feature_angle_deg.to_radians().cos();
     let use_features = (index.feature_angle_deg - opts.feature_angle_deg).abs() < 1e-9;
+    mark_features(&mut d, index, opts.feature_angle_deg, use_features, target);
+    let min_area2 = 1e-6 * target * target;
+    progress.start("remeshing", opts.iterations as u64);
+    for it in 0..opts.iterations {
+        split_long_edges(&mut d, hi);
+        collapse_short_edges(&mut d, lo, hi);
+        flip_to_valence(&mut d);
+        relax_and_project(&mut d, index, use_features, target, min_area2);
+        progress.set(it as u64 + 1);
+    }
+    progress.finish();
+    d.to_mesh()
+}
+
+/// Features of the starting mesh: edges with a dihedral angle above `feature_angle_deg`; a
+/// crease of a decimated mesh counts only where the input has a crease too (checked through
+/// `index` when `use_features`).
+fn mark_features(
+    d: &mut DynMesh,
+    index: &SurfaceIndex,
+    feature_angle_deg: f64,
+    use_features: bool,
+    target: f64,
+) {
+    let cos_lim = feature_angle_deg.to_radians().cos();
     for (a, b) in d.edges() {
         if !d.is_feature_geom(a, b, cos_lim) {
             continue;
@@ -718,161 +741,165 @@ pub fn remesh(
             d.feat[b as usize].push(a);
         }
     }
-    let min_area2 = 1e-6 * target * target;
-    progress.start("remeshing", opts.iterations as u64);
-    for it in 0..opts.iterations {
-        // Step 1: split long edges (repeat: halves may still be long).
-        for _ in 0..32 {
-            let mut long: Vec<(f64, u32, u32)> = d
-                .edges()
-                .into_iter()
-                .filter_map(|(a, b)| {
-                    let l = (d.pos[a as usize] - d.pos[b as usize]).norm();
-                    (l > hi).then_some((l, a, b))
-                })
-                .collect();
-            if long.is_empty() {
-                break;
-            }
-            long.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
-            for (_, a, b) in long {
-                let p = nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]);
-                d.split(a, b, p);
-            }
-        }
-        // Step 2: collapse short edges.
-        let mut short: Vec<(f64, u32, u32)> = d
+}
+
+/// Step 1: split edges longer than `hi` at their midpoints, longest first (repeat: halves may
+/// still be long).
+fn split_long_edges(d: &mut DynMesh, hi: f64) {
+    for _ in 0..32 {
+        let mut long: Vec<(f64, u32, u32)> = d
             .edges()
             .into_iter()
             .filter_map(|(a, b)| {
                 let l = (d.pos[a as usize] - d.pos[b as usize]).norm();
-                (l < lo).then_some((l, a, b))
+                (l > hi).then_some((l, a, b))
             })
             .collect();
-        short.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
-        for (_, a, b) in short {
-            if !d.v_alive[a as usize] || !d.v_alive[b as usize] || d.edge_tris(a, b).1 == 0 {
-                continue;
-            }
-            if (d.pos[a as usize] - d.pos[b as usize]).norm() >= lo {
-                continue;
-            }
-            let (ca, cb) = (class(&d, a), class(&d, b));
-            let feature_edge = d.is_feature(a, b);
-            // Which vertex goes, and where the survivor sits.
-            let plan = if feature_edge {
-                if ca == 2 && cb == 2 {
-                    Some((
-                        a,
-                        b,
-                        nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]),
-                    ))
-                } else if ca == 2 {
-                    Some((a, b, d.pos[b as usize]))
-                } else if cb == 2 {
-                    Some((b, a, d.pos[a as usize]))
-                } else {
-                    None
-                }
-            } else if ca == 0 && cb == 0 {
-                Some((
-                    a,
-                    b,
-                    nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]),
-                ))
-            } else if ca == 0 {
-                Some((a, b, d.pos[b as usize]))
-            } else if cb == 0 {
-                Some((b, a, d.pos[a as usize]))
-            } else {
-                None
-            };
-            if let Some((r, s, p)) = plan {
-                if d.can_collapse(r, s, &p, hi) {
-                    d.collapse(r, s, p);
-                }
-            }
+        if long.is_empty() {
+            break;
         }
-        // Step 3: flips toward valence 6 (4 on the boundary).
-        let mut val: Vec<i64> = (0..d.pos.len() as u32)
-            .map(|v| {
-                if d.v_alive[v as usize] {
-                    d.neighbours(v).len() as i64
-                } else {
-                    0
-                }
-            })
-            .collect();
-        let tv = |d: &DynMesh, v: u32| if d.boundary[v as usize] { 4 } else { 6 };
-        for (a, b) in d.edges() {
-            if d.is_feature(a, b) {
-                continue;
-            }
-            let (ts, n) = d.edge_tris(a, b);
-            if n != 2 {
-                continue;
-            }
-            let c = d.opposite(ts[0], a, b);
-            let e = d.opposite(ts[1], a, b);
-            let dev = |v: u32, delta: i64| {
-                let x = val[v as usize] + delta - tv(&d, v);
-                x * x
-            };
-            let before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(e, 0);
-            let after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(e, 1);
-            if after < before && d.flip(a, b) {
-                val[a as usize] -= 1;
-                val[b as usize] -= 1;
-                val[c as usize] += 1;
-                val[e as usize] += 1;
-            }
+        long.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+        for (_, a, b) in long {
+            let p = nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]);
+            d.split(a, b, p);
         }
-        // Steps 4–5: tangential relaxation and projection (in place; a move that would fold
-        // or flatten a triangle is skipped).
-        for v in 0..d.pos.len() as u32 {
-            if !d.v_alive[v as usize] {
-                continue;
-            }
-            let p = d.pos[v as usize];
-            match class(&d, v) {
-                0 => {
-                    let nb = d.neighbours(v);
-                    if nb.is_empty() {
-                        continue;
-                    }
-                    let q: Vec3 = nb.iter().map(|&u| d.pos[u as usize].coords).sum::<Vec3>()
-                        / nb.len() as f64;
-                    let nrm = d.vertex_normal(v);
-                    let delta = q - p.coords;
-                    let moved = p + (delta - nrm * nrm.dot(&delta));
-                    let q = index.closest(&moved).0;
-                    if d.move_ok(v, &q, min_area2) {
-                        d.pos[v as usize] = q;
-                    }
-                }
-                2 => {
-                    let f = &d.feat[v as usize];
-                    let (f0, f1) = (d.pos[f[0] as usize], d.pos[f[1] as usize]);
-                    let q = nalgebra::center(&f0, &f1);
-                    let t = (f1 - f0).try_normalize(0.0).unwrap_or_else(Vec3::zeros);
-                    let moved = p + t * t.dot(&(q - p));
-                    let (on_feature, dist) = index.closest_feature(&moved);
-                    let q = if use_features && dist < 2.0 * target {
-                        on_feature
-                    } else {
-                        index.closest(&moved).0
-                    };
-                    if d.move_ok(v, &q, min_area2) {
-                        d.pos[v as usize] = q;
-                    }
-                }
-                _ => {}
-            }
-        }
-        progress.set(it as u64 + 1);
     }
-    progress.finish();
-    d.to_mesh()
+}
+
+/// Step 2: collapse edges shorter than `lo`, shortest first, unless the collapse would make
+/// an edge longer than `hi` (or fold a triangle).
+fn collapse_short_edges(d: &mut DynMesh, lo: f64, hi: f64) {
+    let mut short: Vec<(f64, u32, u32)> = d
+        .edges()
+        .into_iter()
+        .filter_map(|(a, b)| {
+            let l = (d.pos[a as usize] - d.pos[b as usize]).norm();
+            (l < lo).then_some((l, a, b))
+        })
+        .collect();
+    short.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+    for (_, a, b) in short {
+        if !d.v_alive[a as usize] || !d.v_alive[b as usize] || d.edge_tris(a, b).1 == 0 {
+            continue;
+        }
+        if (d.pos[a as usize] - d.pos[b as usize]).norm() >= lo {
+            continue;
+        }
+        if let Some((r, s, p)) = collapse_plan(d, a, b) {
+            if d.can_collapse(r, s, &p, hi) {
+                d.collapse(r, s, p);
+            }
+        }
+    }
+}
+
+/// Which vertex of edge `a`–`b` goes, which survives and where the survivor sits: along a
+/// feature only feature-line vertices move, elsewhere only free ones; `None` when neither can.
+fn collapse_plan(d: &DynMesh, a: u32, b: u32) -> Option<(u32, u32, Point3)> {
+    let (ca, cb) = (class(d, a), class(d, b));
+    let mid = || nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]);
+    // The class that may move: feature-line vertices on a feature edge, free ones elsewhere.
+    let movable = if d.is_feature(a, b) { 2 } else { 0 };
+    if ca == movable && cb == movable {
+        Some((a, b, mid()))
+    } else if ca == movable {
+        Some((a, b, d.pos[b as usize]))
+    } else if cb == movable {
+        Some((b, a, d.pos[a as usize]))
+    } else {
+        None
+    }
+}
+
+/// Step 3: flip non-feature interior edges when that brings the four vertices' valences
+/// closer to 6 (4 on the boundary).
+fn flip_to_valence(d: &mut DynMesh) {
+    let mut val: Vec<i64> = (0..d.pos.len() as u32)
+        .map(|v| {
+            if d.v_alive[v as usize] {
+                d.neighbours(v).len() as i64
+            } else {
+                0
+            }
+        })
+        .collect();
+    let tv = |d: &DynMesh, v: u32| if d.boundary[v as usize] { 4 } else { 6 };
+    for (a, b) in d.edges() {
+        if d.is_feature(a, b) {
+            continue;
+        }
+        let (ts, n) = d.edge_tris(a, b);
+        if n != 2 {
+            continue;
+        }
+        let c = d.opposite(ts[0], a, b);
+        let e = d.opposite(ts[1], a, b);
+        let dev = |v: u32, delta: i64| {
+            let x = val[v as usize] + delta - tv(d, v);
+            x * x
+        };
+        let before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(e, 0);
+        let after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(e, 1);
+        if after < before && d.flip(a, b) {
+            val[a as usize] -= 1;
+            val[b as usize] -= 1;
+            val[c as usize] += 1;
+            val[e as usize] += 1;
+        }
+    }
+}
+
+/// Steps 4–5: tangential relaxation and projection (in place; a move that would fold or
+/// flatten a triangle, area² below `min_area2`, is skipped). Free vertices move toward their
+/// neighbours' centroid in the tangent plane and back onto the surface; feature-line vertices
+/// along their line and onto the input's features (within `2·target`, when `use_features`).
+fn relax_and_project(
+    d: &mut DynMesh,
+    index: &SurfaceIndex,
+    use_features: bool,
+    target: f64,
+    min_area2: f64,
+) {
+    for v in 0..d.pos.len() as u32 {
+        if !d.v_alive[v as usize] {
+            continue;
+        }
+        let p = d.pos[v as usize];
+        match class(d, v) {
+            0 => {
+                let nb = d.neighbours(v);
+                if nb.is_empty() {
+                    continue;
+                }
+                let q: Vec3 = nb.iter().map(|&u| d.pos[u as usize].coords).sum::<Vec3>()
+                    / nb.len() as f64;
+                let nrm = d.vertex_normal(v);
+                let delta = q - p.coords;
+                let moved = p + (delta - nrm * nrm.dot(&delta));
+                let q = index.closest(&moved).0;
+                if d.move_ok(v, &q, min_area2) {
+                    d.pos[v as usize] = q;
+                }
+            }
+            2 => {
+                let f = &d.feat[v as usize];
+                let (f0, f1) = (d.pos[f[0] as usize], d.pos[f[1] as usize]);
+                let q = nalgebra::center(&f0, &f1);
+                let t = (f1 - f0).try_normalize(0.0).unwrap_or_else(Vec3::zeros);
+                let moved = p + t * t.dot(&(q - p));
+                let (on_feature, dist) = index.closest_feature(&moved);
+                let q = if use_features && dist < 2.0 * target {
+                    on_feature
+                } else {
+                    index.closest(&moved).0
+                };
+                if d.move_ok(v, &q, min_area2) {
+                    d.pos[v as usize] = q;
+                }
+            }
+            _ => {}
+        }
+    }
 }
 
 #[cfg(test)]
