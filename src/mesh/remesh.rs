@@ -871,8 +871,8 @@ fn relax_and_project(
                 if nb.is_empty() {
                     continue;
                 }
-                let q: Vec3 = nb.iter().map(|&u| d.pos[u as usize].coords).sum::<Vec3>()
-                    / nb.len() as f64;
+                let q: Vec3 =
+                    nb.iter().map(|&u| d.pos[u as usize].coords).sum::<Vec3>() / nb.len() as f64;
                 let nrm = d.vertex_normal(v);
                 let delta = q - p.coords;
                 let moved = p + (delta - nrm * nrm.dot(&delta));

@@ -392,6 +392,10 @@ fn improve_node(
     improved
 }
 
+/// A re-pairing at a node: the ends `[a, b, c, d]` of the two transitions `a→b`, `c→d` and
+/// the two new pairs.
+type Repair = ([usize; 4], [(usize, usize); 2]);
+
 /// The transitions `h1–p1` and `h2–p2` at one node oriented as `a→b`, `c→d`; when a
 /// re-pairing that keeps the paths (see [`improve`]) lowers their summed cost, the ends
 /// `[a, b, c, d]` and the new pairs.
@@ -402,7 +406,7 @@ fn cheaper_pairing(
     p2: usize,
     labels: &TrailLabels,
     cost: &dyn Fn(usize, usize) -> f64,
-) -> Option<([usize; 4], [(usize, usize); 2])> {
+) -> Option<Repair> {
     // The transitions at the node as (arriving, leaving); VIRT takes the free role.
     let orient = |h: usize, p: usize| {
         if labels.depart[h] {

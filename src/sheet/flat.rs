@@ -495,7 +495,13 @@ impl Tiling<'_> {
         let g = Group::new().set("clip-path", format!("url(#{clip_id})"));
         page.add(self.marks(self.wire(g, m), m));
         if total > 1 {
-            self.registration(&mut page, row, col, Rect::new(wx, wy, area.w, area.h), [dx, dy]);
+            self.registration(
+                &mut page,
+                row,
+                col,
+                Rect::new(wx, wy, area.w, area.h),
+                [dx, dy],
+            );
         }
         self.tile_labels(&mut page, [dx, dy]);
         footer(&mut page, self.paper, scale, fw.radius);

@@ -232,6 +232,75 @@ pub fn generate(
     let mut target = Target::new(pts, nrm, area);
 
     // 2. One template per part, on the part's normalised bounding box.
+    let template = model_template(mesh, &parts, &norm, &opts.template);
+    let (tri_vertices, tris) = kept_triangles(mesh, &parts, &norm);
+    target.triangles = Some((tri_vertices.clone(), tris.clone()));
+
+    // 3–5. Stage weights, symmetry, fit.
+    let (x, report, plane) = fit_template(&template, &mut target, &opts.fit, progress);
+    if !x.iter().all(is_finite) {
+        return Err(PatchesError::Diverged);
+    }
+
+    // 6. Refinement and trimming, all scored against one rendering of the target's
+    // silhouettes in the trimming views.
+    let trim_opts = trim::TrimOptions {
+        curves: opts.curves,
+        ..opts.trim
+    };
+    let scene = trim::Scene::new(&tri_vertices, &tris, &trim_opts);
+    let refiner = Refiner {
+        template: &template,
+        target: &target,
+        outline: energy::outline::Outline::with_views(
+            &target,
+            refine::views(),
+            opts.trim.wire_radius,
+        ),
+        scene: &scene,
+        n_line: opts.points_per_curve.max(2),
+        progress,
+    };
+    let wires = refiner.refine_and_trim(x, opts, &trim_opts);
+
+    // 7. The network in input coordinates.
+    let mut net = network(&template, &wires, &norm)?;
+    let meta = json!({
+        "method": "patches",
+        "template": template.name,
+        "parts": parts.len(),
+        "points": target.points.len(),
+        "iterations": opts.fit.iterations,
+        "seed": opts.seed,
+        "symmetry_plane": plane.map(|p| vec![r6(p.normal.x), r6(p.normal.y), r6(p.normal.z)]),
+        "template_curves": template.curves.len(),
+        "kept_curves": wires.trimmed.kept.len(),
+        "trim_iou_initial": r6(wires.trimmed.initial_score),
+        "trim_iou": r6(wires.trimmed.score),
+        "refine_iterations": [opts.refine_all.iterations, opts.refine_kept.iterations],
+        "refined_all": wires.refined_all,
+        "refined_iou": wires.refined_score.map(r6),
+        "chamfer": r6(report.chamfer),
+    });
+    if let serde_json::Value::Object(m) = meta {
+        net.meta = m;
+    }
+    Ok(net)
+}
+
+/// Round to 6 decimals (the metadata's precision).
+fn r6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+/// Step 2: one template per part, on the part's normalised bounding box; several parts'
+/// templates are concatenated.
+fn model_template(
+    mesh: &Mesh,
+    parts: &[input::Part],
+    norm: &input::Normalisation,
+    choice: &TemplateChoice,
+) -> Template {
     let templates: Vec<Template> = parts
         .iter()
         .map(|p| {
@@ -244,18 +313,25 @@ pub fn generate(
                     .iter(),
             )
             .expect("a kept part has vertices");
-            part_template(&opts.template, p.genus, parts.len() == 1, b.min, b.max)
+            part_template(choice, p.genus, parts.len() == 1, b.min, b.max)
         })
         .collect();
-    let template = if templates.len() == 1 {
+    if templates.len() == 1 {
         templates[0].clone()
     } else {
         Template::concat(&templates)
-    };
+    }
+}
 
+/// The kept parts' triangles in normalised coordinates, three vertices of their own each.
+fn kept_triangles(
+    mesh: &Mesh,
+    parts: &[input::Part],
+    norm: &input::Normalisation,
+) -> (Vec<Point3>, Vec<[usize; 3]>) {
     let mut tri_vertices = Vec::new();
     let mut tris = Vec::new();
-    for p in &parts {
+    for p in parts {
         for &f in &p.faces {
             let k = tri_vertices.len();
             for v in mesh.triangles[f] {
@@ -264,94 +340,152 @@ pub fn generate(
             tris.push([k, k + 1, k + 2]);
         }
     }
-    target.triangles = Some((tri_vertices.clone(), tris.clone()));
+    (tri_vertices, tris)
+}
 
-    // 3–5. Stage weights, symmetry, fit.
-    let sil = energy::silhouette::Silhouettes::new(&target);
-    let visual = saliency::visual(&target, &sil);
-    let feature = saliency::feature(&target);
+/// Steps 3–5: the stage weights (uniform, visual saliency, feature saliency), the symmetry
+/// plane, and the fit. Returns the fitted controls, the final energies and the plane.
+fn fit_template(
+    template: &Template,
+    target: &mut Target,
+    fit: &optim::FitOptions,
+    progress: &dyn Progress,
+) -> (
+    Vec<Point3>,
+    optim::EnergyReport,
+    Option<energy::symmetry::Plane>,
+) {
+    let sil = energy::silhouette::Silhouettes::new(target);
+    let visual = saliency::visual(target, &sil);
+    let feature = saliency::feature(target);
     let uniform = vec![1.0; target.points.len()];
     let stage_weights = [
         uniform,
         visual.iter().map(|s| 1.0 + 2.0 * s).collect(),
         feature.iter().map(|s| 1.0 + 2.0 * s).collect(),
     ];
-    let plane = energy::symmetry::detect(&target);
-    let (x, report) = optim::fit(
-        &template,
-        &mut target,
-        &stage_weights,
-        plane,
-        &opts.fit,
-        progress,
-    );
-    if !x.iter().all(is_finite) {
-        return Err(PatchesError::Diverged);
+    let plane = energy::symmetry::detect(target);
+    let (x, report) = optim::fit(template, target, &stage_weights, plane, fit, progress);
+    (x, report, plane)
+}
+
+/// What step 6 leaves: the final controls and the kept curves.
+struct Wires {
+    /// The controls after refinement.
+    x: Vec<Point3>,
+    /// The trimming's result.
+    trimmed: trim::Trimmed,
+    /// Polylines of the kept curves, in `trimmed.kept` order.
+    kept_lines: Vec<Vec<Point3>>,
+    /// True when the refinement of all curves was kept.
+    refined_all: bool,
+    /// Trimming score after the refinement of the kept curves, when that was kept.
+    refined_score: Option<f64>,
+}
+
+/// A kept refinement pass: the refined controls, the curves' polylines and their trimming
+/// score.
+type Refined = (Vec<Point3>, Vec<Vec<Point3>>, f64);
+
+/// Step 6's refinement passes, scored against one rendering of the target's silhouettes.
+struct Refiner<'a> {
+    template: &'a Template,
+    target: &'a Target,
+    outline: energy::outline::Outline,
+    scene: &'a trim::Scene,
+    /// Points per curve polyline.
+    n_line: usize,
+    progress: &'a dyn Progress,
+}
+
+impl Refiner<'_> {
+    /// Step 6: refine all curves, trim, refine the kept curves.
+    fn refine_and_trim(
+        &self,
+        x: Vec<Point3>,
+        opts: &PatchesOptions,
+        trim_opts: &trim::TrimOptions,
+    ) -> Wires {
+        let template = self.template;
+        // 6a. All boundary curves onto the silhouettes, so that trimming chooses among curves
+        // that already trace them.
+        let mut x = x;
+        let all: Vec<usize> = (0..template.curves.len()).collect();
+        let mut polylines = curve_polylines(template, &x, &all, self.n_line);
+        let mut refined_all = false;
+        if let Some((xr, lines, _)) = self.pass(&x, &all, &polylines, &opts.refine_all) {
+            x = xr;
+            polylines = lines;
+            refined_all = true;
+        }
+
+        // 6b. Trimming against the kept parts' triangles.
+        let ends = curve_ends(template);
+        self.progress.start("trimming", 0);
+        let trimmed = trim::trim(&polylines, &ends, template.n_corners, self.scene, trim_opts);
+        self.progress.finish();
+
+        // 6c. The kept curves alone.
+        let mut kept_lines: Vec<Vec<Point3>> =
+            trimmed.kept.iter().map(|&c| polylines[c].clone()).collect();
+        let mut refined_score = None;
+        if let Some((xr, lines, s)) = self.pass(&x, &trimmed.kept, &kept_lines, &opts.refine_kept) {
+            x = xr;
+            kept_lines = lines;
+            refined_score = Some(s);
+        }
+        Wires {
+            x,
+            trimmed,
+            kept_lines,
+            refined_all,
+            refined_score,
+        }
     }
 
-    // 6. Refinement and trimming, all scored against one rendering of the target's
-    // silhouettes in the trimming views.
-    let n_line = opts.points_per_curve.max(2);
-    let all: Vec<usize> = (0..template.curves.len()).collect();
-    let trim_opts = trim::TrimOptions {
-        curves: opts.curves,
-        ..opts.trim
-    };
-    let scene = trim::Scene::new(&tri_vertices, &tris, &trim_opts);
-    let outline =
-        energy::outline::Outline::with_views(&target, refine::views(), opts.trim.wire_radius);
-    // One refinement pass over the template curves `ids` drawn as `lines` at controls `x`:
-    // the refined controls, their polylines and trimming score, or `None` when the pass is
-    // off, not finite, or would lower the trimming score.
-    let refined =
-        |x: &[Point3], ids: &[usize], lines: &[Vec<Point3>], ro: &refine::RefineOptions| {
-            if ro.iterations == 0 {
-                return None;
-            }
-            progress.start("refining", 0);
-            let curves: Vec<[usize; 4]> = ids.iter().map(|&c| template.curves[c]).collect();
-            let xr = refine::refine(x, &curves, &target, &outline, ro);
-            let new_lines = curve_polylines(&template, &xr, ids, n_line);
-            let before = scene.score(lines);
-            let after = scene.score(&new_lines);
-            progress.finish();
-            (xr.iter().all(is_finite) && after >= before).then_some((xr, new_lines, after))
-        };
-
-    // 6a. All boundary curves onto the silhouettes, so that trimming chooses among curves
-    // that already trace them.
-    let mut x = x;
-    let mut polylines = curve_polylines(&template, &x, &all, n_line);
-    let mut refined_all = false;
-    if let Some((xr, lines, _)) = refined(&x, &all, &polylines, &opts.refine_all) {
-        x = xr;
-        polylines = lines;
-        refined_all = true;
+    /// One refinement pass over the template curves `ids` drawn as `lines` at controls `x`:
+    /// the refined controls, their polylines and trimming score, or `None` when the pass is
+    /// off, not finite, or would lower the trimming score.
+    fn pass(
+        &self,
+        x: &[Point3],
+        ids: &[usize],
+        lines: &[Vec<Point3>],
+        ro: &refine::RefineOptions,
+    ) -> Option<Refined> {
+        if ro.iterations == 0 {
+            return None;
+        }
+        self.progress.start("refining", 0);
+        let curves: Vec<[usize; 4]> = ids.iter().map(|&c| self.template.curves[c]).collect();
+        let xr = refine::refine(x, &curves, self.target, &self.outline, ro);
+        let new_lines = curve_polylines(self.template, &xr, ids, self.n_line);
+        let before = self.scene.score(lines);
+        let after = self.scene.score(&new_lines);
+        self.progress.finish();
+        (xr.iter().all(is_finite) && after >= before).then_some((xr, new_lines, after))
     }
+}
 
-    // 6b. Trimming against the kept parts' triangles.
-    let ends: Vec<(usize, usize)> = template.curves.iter().map(|c| (c[0], c[3])).collect();
-    progress.start("trimming", 0);
-    let trimmed = trim::trim(&polylines, &ends, template.n_corners, &scene, &trim_opts);
-    progress.finish();
+/// The corner nodes at the ends of every template curve.
+fn curve_ends(template: &Template) -> Vec<(usize, usize)> {
+    template.curves.iter().map(|c| (c[0], c[3])).collect()
+}
 
-    // 6c. The kept curves alone.
-    let mut kept_lines: Vec<Vec<Point3>> =
-        trimmed.kept.iter().map(|&c| polylines[c].clone()).collect();
-    let mut refined_score = None;
-    if let Some((xr, lines, s)) = refined(&x, &trimmed.kept, &kept_lines, &opts.refine_kept) {
-        x = xr;
-        kept_lines = lines;
-        refined_score = Some(s);
-    }
-
-    // 7. The network in input coordinates.
+/// Step 7: the network of the kept curves in input coordinates (nodes are the patch
+/// corners), curves through degree-2 nodes joined.
+fn network(
+    template: &Template,
+    wires: &Wires,
+    norm: &input::Normalisation,
+) -> Result<WireNetwork, PatchesError> {
+    let ends = curve_ends(template);
     let mut net = WireNetwork::new();
-    net.nodes = x[..template.n_corners]
+    net.nodes = wires.x[..template.n_corners]
         .iter()
         .map(|p| norm.back(p))
         .collect();
-    for (&c, line) in trimmed.kept.iter().zip(&kept_lines) {
+    for (&c, line) in wires.trimmed.kept.iter().zip(&wires.kept_lines) {
         net.curves.push(Curve {
             a: ends[c].0,
             b: ends[c].1,
@@ -367,27 +501,6 @@ pub fn generate(
         return Err(PatchesError::Diverged);
     }
     net.join_degree2();
-    let r6 = |v: f64| (v * 1e6).round() / 1e6;
-    let meta = json!({
-        "method": "patches",
-        "template": template.name,
-        "parts": parts.len(),
-        "points": target.points.len(),
-        "iterations": opts.fit.iterations,
-        "seed": opts.seed,
-        "symmetry_plane": plane.map(|p| vec![r6(p.normal.x), r6(p.normal.y), r6(p.normal.z)]),
-        "template_curves": template.curves.len(),
-        "kept_curves": trimmed.kept.len(),
-        "trim_iou_initial": r6(trimmed.initial_score),
-        "trim_iou": r6(trimmed.score),
-        "refine_iterations": [opts.refine_all.iterations, opts.refine_kept.iterations],
-        "refined_all": refined_all,
-        "refined_iou": refined_score.map(r6),
-        "chamfer": r6(report.chamfer),
-    });
-    if let serde_json::Value::Object(m) = meta {
-        net.meta = m;
-    }
     Ok(net)
 }
 
