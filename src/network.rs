@@ -10,7 +10,9 @@
 //!   diagonal of each other, become one node. (tobj turns `l` lines into faces, so this module
 //!   parses OBJ polylines itself.)
 
-use crate::geom::{is_finite, polyline_length, Aabb, Point3, REL_TOL};
+/// Union-find lives in [`crate::geom`]; re-exported here where its users first found it.
+pub use crate::geom::UnionFind;
+use crate::geom::{is_finite, polyline_length, Aabb, Point3, PointGrid, REL_TOL};
 use crate::output::{write_atomic, OutputError};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -132,19 +134,20 @@ impl WireNetwork {
     pub fn from_polylines(polylines: Vec<Vec<Point3>>) -> WireNetwork {
         let bbox = Aabb::from_points(polylines.iter().flatten());
         let tol = bbox.map_or(0.0, |b| b.diagonal() * REL_TOL);
-        let mut merger = PointMerger::new(tol);
+        let mut grid = PointGrid::new(tol);
         let mut net = WireNetwork::new();
         for pts in polylines {
             if pts.len() < 2 {
                 continue;
             }
-            let a = merger.node(&pts[0], &mut net.nodes);
-            let b = merger.node(pts.last().unwrap(), &mut net.nodes);
+            let (a, _) = grid.find_or_add(&pts[0]);
+            let (b, _) = grid.find_or_add(pts.last().unwrap());
             let mut points = pts;
-            points[0] = net.nodes[a];
-            *points.last_mut().unwrap() = net.nodes[b];
+            points[0] = grid.points()[a];
+            *points.last_mut().unwrap() = grid.points()[b];
             net.curves.push(Curve { a, b, points });
         }
+        net.nodes = grid.into_points();
         net
     }
 
@@ -637,95 +640,6 @@ pub fn parse_obj_polylines(
         out.push(pts);
     }
     Ok(out)
-}
-
-/// Merges points within a tolerance using a hash grid of cell size `tol`.
-struct PointMerger {
-    tol: f64,
-    grid: HashMap<(i64, i64, i64), Vec<usize>>,
-}
-
-impl PointMerger {
-    fn new(tol: f64) -> PointMerger {
-        PointMerger {
-            tol,
-            grid: HashMap::new(),
-        }
-    }
-
-    fn cell(&self, p: &Point3) -> (i64, i64, i64) {
-        if self.tol <= 0.0 {
-            return (0, 0, 0);
-        }
-        let f = |x: f64| (x / self.tol).floor() as i64;
-        (f(p.x), f(p.y), f(p.z))
-    }
-
-    /// Index of the node at `p`, adding one to `nodes` when none is within tolerance.
-    fn node(&mut self, p: &Point3, nodes: &mut Vec<Point3>) -> usize {
-        let (cx, cy, cz) = self.cell(p);
-        let mut best: Option<(f64, usize)> = None;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(ids) = self.grid.get(&(cx + dx, cy + dy, cz + dz)) {
-                        for &i in ids {
-                            let d = (nodes[i] - p).norm();
-                            if d <= self.tol && best.is_none_or(|(bd, _)| d < bd) {
-                                best = Some((d, i));
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        if let Some((_, i)) = best {
-            return i;
-        }
-        nodes.push(*p);
-        let i = nodes.len() - 1;
-        self.grid.entry((cx, cy, cz)).or_default().push(i);
-        i
-    }
-}
-
-/// Disjoint sets with path halving and union by size.
-pub struct UnionFind {
-    parent: Vec<usize>,
-    size: Vec<usize>,
-}
-
-impl UnionFind {
-    /// `n` singleton sets.
-    pub fn new(n: usize) -> UnionFind {
-        UnionFind {
-            parent: (0..n).collect(),
-            size: vec![1; n],
-        }
-    }
-
-    /// Representative of `x`'s set.
-    pub fn find(&mut self, mut x: usize) -> usize {
-        while self.parent[x] != x {
-            self.parent[x] = self.parent[self.parent[x]];
-            x = self.parent[x];
-        }
-        x
-    }
-
-    /// Join the sets of `a` and `b`; returns false when they were already one.
-    pub fn union(&mut self, a: usize, b: usize) -> bool {
-        let (mut ra, mut rb) = (self.find(a), self.find(b));
-        if ra == rb {
-            return false;
-        }
-        if self.size[ra] < self.size[rb] {
-            std::mem::swap(&mut ra, &mut rb);
-        }
-        self.parent[rb] = ra;
-        self.size[ra] += self.size[rb];
-        true
-    }
 }
 
 #[cfg(test)]

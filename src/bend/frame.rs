@@ -49,16 +49,8 @@ pub fn arc_length(r_mm: f64, theta_rad: f64) -> f64 {
     r_mm * theta_rad.abs()
 }
 
-/// An angle in degrees normalised to (−180, 180].
-pub fn normalize_deg(a: f64) -> f64 {
-    let mut r = a % 360.0;
-    if r <= -180.0 {
-        r += 360.0;
-    } else if r > 180.0 {
-        r -= 360.0;
-    }
-    r
-}
+/// Angle normalisation lives in [`crate::geom`]; re-exported here, where the convention is.
+pub use crate::geom::normalize_deg;
 
 /// On a machine that bends both ways: a roll of more than 90° in magnitude becomes roll ∓ 180°
 /// with the bend negated (the same wire). Input roll is normalised first; returns
@@ -213,11 +205,7 @@ mod tests {
     }
 
     #[test]
-    fn normalisation_range_and_setbacks() {
-        assert_eq!(normalize_deg(-180.0), 180.0);
-        assert_eq!(normalize_deg(540.0), 180.0);
-        assert!((normalize_deg(-190.0) - 170.0).abs() < 1e-12);
-        assert!((normalize_deg(350.0) + 10.0).abs() < 1e-12);
+    fn setbacks_and_arc_lengths() {
         let q = std::f64::consts::FRAC_PI_2;
         assert!((setback(2.8, q) - 2.8).abs() < 1e-12);
         assert!((arc_length(2.8, q) - 4.398_229_715).abs() < 1e-8);

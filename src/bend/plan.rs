@@ -87,6 +87,13 @@ pub struct WirePlan {
     pub joints: Vec<Joint>,
 }
 
+impl WirePlan {
+    /// The number of bends: the steps whose bend is not 0 (the last step never bends).
+    pub fn bend_count(&self) -> usize {
+        self.steps.iter().filter(|s| s.bend_deg != 0.0).count()
+    }
+}
+
 /// The plan of every wire of a job.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -99,16 +106,8 @@ pub struct BendPlan {
     pub wires: Vec<WirePlan>,
 }
 
-/// `x` rounded to `decimals` places, without a negative zero: the precision plans are stored at.
-pub fn round_to(x: f64, decimals: i32) -> f64 {
-    let f = 10f64.powi(decimals);
-    let r = (x * f).round() / f;
-    if r == 0.0 {
-        0.0
-    } else {
-        r
-    }
-}
+/// Rounding lives in [`crate::geom`]; re-exported here, where plans used to find it.
+pub use crate::geom::round_to;
 
 /// A number with fixed decimals for the JSON writer (no "-0.0000").
 fn fixed(x: f64, decimals: usize) -> String {
@@ -137,6 +136,11 @@ fn string(s: &str) -> String {
 }
 
 impl BendPlan {
+    /// The number of bends of every wire together ([`WirePlan::bend_count`]).
+    pub fn bend_count(&self) -> usize {
+        self.wires.iter().map(WirePlan::bend_count).sum()
+    }
+
     /// The plan as JSON (DESIGN.md "Bend plan JSON") with fixed precision — 4 decimals for mm,
     /// 3 for degrees — one point or step per line, so files are stable in diffs.
     pub fn to_json_string(&self) -> String {

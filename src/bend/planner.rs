@@ -22,7 +22,7 @@ use crate::bend::frame::arc_length;
 use crate::bend::limits::MachineLimits;
 use crate::bend::plan::{round_to, BendPlan, Joint, StartFrame, Step, WirePlan};
 use crate::bend::steps::{start_frame, steps, RollRule};
-use crate::geom::{is_finite, Aabb, Point3, Vec3};
+use crate::geom::{best_fit_plane, is_finite, Aabb, Point3, Vec3};
 use crate::paths::PathSet;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -450,25 +450,6 @@ fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Plann
     vec![planned]
 }
 
-/// Best-fit plane of points: (centroid, unit normal, largest distance to it).
-fn best_plane(points: &[Point3]) -> (Point3, Vec3, f64) {
-    let n = points.len() as f64;
-    let c = points.iter().fold(Vec3::zeros(), |a, p| a + p.coords) / n;
-    let mut cov = nalgebra::Matrix3::<f64>::zeros();
-    for p in points {
-        let d = p.coords - c;
-        cov += d * d.transpose();
-    }
-    let eig = nalgebra::SymmetricEigen::new(cov);
-    let k = eig.eigenvalues.imin();
-    let normal = eig.eigenvectors.column(k).into_owned().normalize();
-    let off = points
-        .iter()
-        .map(|p| (p.coords - c).dot(&normal).abs())
-        .fold(0.0, f64::max);
-    (Point3::from(c), normal, off)
-}
-
 /// Plan one piece in the direction given.
 fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
     let lim = ctx.limits;
@@ -479,7 +460,8 @@ fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
     let mut extra_dev = 0.0;
     // A machine without a roll axis: bend the wire in its best-fit plane.
     if !lim.can_rotate {
-        let (c, nrm, off) = best_plane(&target);
+        let fit = best_fit_plane(&target);
+        let (c, nrm, off) = (fit.centroid, fit.normal, fit.max_offset);
         if off > tol {
             violations.push((
                 None,

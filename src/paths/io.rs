@@ -14,7 +14,7 @@
 //! crosses itself); a closed path's first point is a node too. An OBJ carries no network curve indices, so `curves` is empty.
 
 use super::{CurveUse, PathError, PathNode, PathSet, WirePath};
-use crate::geom::{is_finite, Aabb, Point3, REL_TOL};
+use crate::geom::{is_finite, round_decimals, Aabb, Point3, PointGrid, REL_TOL};
 use crate::network::{parse_obj_polylines, push_obj_lines, TextFormat, TextForms};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -50,11 +50,6 @@ fn arr(p: &Point3) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
 
-fn round(x: f64, digits: i32) -> f64 {
-    let f = 10f64.powi(digits);
-    (x * f).round() / f
-}
-
 impl PathSet {
     /// The paths as JSON text (format in the module docs).
     pub fn to_json_string(&self) -> String {
@@ -71,9 +66,9 @@ impl PathSet {
                     closed: p.closed,
                     nodes: p.nodes.iter().map(|n| (n.node, n.point)).collect(),
                     points: p.points.iter().map(arr).collect(),
-                    length: round(s.length, 6),
-                    max_turn_deg: round(s.max_turn_deg, 4),
-                    sum_turn_deg: round(s.sum_turn_deg, 4),
+                    length: round_decimals(s.length, 6),
+                    max_turn_deg: round_decimals(s.max_turn_deg, 4),
+                    sum_turn_deg: round_decimals(s.sum_turn_deg, 4),
                 })
                 .collect(),
             meta: self.meta.clone(),
@@ -223,7 +218,7 @@ pub fn known_format(path: &Path) -> bool {
 fn paths_from_polylines(polylines: Vec<Vec<Point3>>) -> PathSet {
     let bbox = Aabb::from_points(polylines.iter().flatten());
     let tol = bbox.map_or(0.0, |b| b.diagonal() * REL_TOL);
-    let mut grid = Grid::new(tol);
+    let mut grid = PointGrid::new(tol);
     // Step 1: a cluster per distinct position; count occurrences (a closed path's repeated
     // end is one occurrence) and mark path ends.
     let mut cluster: Vec<Vec<usize>> = Vec::with_capacity(polylines.len());
@@ -262,7 +257,7 @@ fn paths_from_polylines(polylines: Vec<Vec<Point3>>) -> PathSet {
         for &id in ids {
             if node_of[id].is_none() && (is_end[id] || count[id] >= 2) {
                 node_of[id] = Some(nodes.len());
-                nodes.push(grid.points[id]);
+                nodes.push(grid.points()[id]);
             }
         }
     }
@@ -285,56 +280,4 @@ fn paths_from_polylines(polylines: Vec<Vec<Point3>>) -> PathSet {
     let mut meta = serde_json::Map::new();
     meta.insert("reconstructed_nodes".into(), true.into());
     PathSet { nodes, paths, meta }
-}
-
-/// Hash grid of cell size `tol` that merges points within `tol`.
-struct Grid {
-    tol: f64,
-    cells: HashMap<(i64, i64, i64), Vec<usize>>,
-    points: Vec<Point3>,
-}
-
-impl Grid {
-    fn new(tol: f64) -> Grid {
-        Grid {
-            tol,
-            cells: HashMap::new(),
-            points: Vec::new(),
-        }
-    }
-
-    fn cell(&self, p: &Point3) -> (i64, i64, i64) {
-        if self.tol <= 0.0 {
-            return (0, 0, 0);
-        }
-        let f = |x: f64| (x / self.tol).floor() as i64;
-        (f(p.x), f(p.y), f(p.z))
-    }
-
-    /// The id of the point within `tol` of `p` (closest, then lowest id), or a new one.
-    fn find_or_add(&mut self, p: &Point3) -> (usize, bool) {
-        let (cx, cy, cz) = self.cell(p);
-        let mut best: Option<(f64, usize)> = None;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(ids) = self.cells.get(&(cx + dx, cy + dy, cz + dz)) {
-                        for &i in ids {
-                            let d = (self.points[i] - p).norm();
-                            if d <= self.tol && best.is_none_or(|(bd, bi)| (d, i) < (bd, bi)) {
-                                best = Some((d, i));
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        if let Some((_, i)) = best {
-            return (i, false);
-        }
-        self.points.push(*p);
-        let i = self.points.len() - 1;
-        self.cells.entry((cx, cy, cz)).or_default().push(i);
-        (i, true)
-    }
 }

@@ -1,0 +1,33 @@
+//! Rounding to a number of decimal places, the precision stable JSON files are written at:
+//! x ↦ round(x·10ᵈ) / 10ᵈ, halves away from zero.
+
+/// `x` rounded to `decimals` places; a small negative `x` gives −0.0 (which JSON writes as
+/// `-0.0`): the rounding of the paths JSON and the `make` report.
+pub fn round_decimals(x: f64, decimals: i32) -> f64 {
+    let f = 10f64.powi(decimals);
+    (x * f).round() / f
+}
+
+/// `x` rounded to `decimals` places, without a negative zero: the precision plans are stored at.
+pub fn round_to(x: f64, decimals: i32) -> f64 {
+    let r = round_decimals(x, decimals);
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounding_with_and_without_negative_zero() {
+        assert_eq!(round_to(1.23456, 3), 1.235);
+        assert_eq!(round_to(-2.5, 0), -3.0);
+        assert!(round_to(-0.0001, 2).is_sign_positive());
+        assert!(round_decimals(-0.0001, 2).is_sign_negative());
+        assert_eq!(round_decimals(12.345678, 6), 12.345678);
+    }
+}
