@@ -21,6 +21,7 @@
 pub mod bend;
 pub mod eval;
 pub mod geom;
+pub mod kit;
 pub mod machine;
 pub mod mesh;
 pub mod methods;

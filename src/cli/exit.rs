@@ -1,5 +1,8 @@
 //! Exit codes, and how errors are printed.
 //!
+//! The code is decided once per error type ([`Classify`]) and used by every command; the
+//! table below is the README's.
+//!
 //! | code | meaning |
 //! |---|---|
 //! | 0 | success |
@@ -16,6 +19,9 @@ use std::fmt;
 pub enum Exit {
     /// Bad input (code 1).
     Input = 1,
+    /// Bad usage: an option's value is out of range or missing (code 2; clap's own errors
+    /// exit 2 too).
+    Usage = 2,
     /// A check failed (code 3).
     Check = 3,
     /// An output could not be written (code 4).
@@ -79,4 +85,153 @@ pub fn message(err: &anyhow::Error) -> String {
         }
     }
     out.join(": ")
+}
+
+/// The exit code of a library error: decided once per error type.
+pub trait Classify {
+    /// The code this error exits with.
+    fn exit(&self) -> Exit;
+}
+
+/// Tag a result's error with the exit code its type decides.
+pub trait Classified<T> {
+    /// Attach the error's own [`Classify::exit`] code, if any error.
+    fn classified(self) -> anyhow::Result<T>;
+}
+
+impl<T, E> Classified<T> for Result<T, E>
+where
+    E: Classify + std::error::Error + Send + Sync + 'static,
+{
+    fn classified(self) -> anyhow::Result<T> {
+        self.map_err(|e| {
+            let code = e.exit();
+            anyhow::Error::new(e).context(code)
+        })
+    }
+}
+
+mod table {
+    //! Which exit code each library error maps to.
+
+    use super::{Classify, Exit};
+    use wireart::bend::PlanError;
+    use wireart::eval::EvalError;
+    use wireart::kit::KitError;
+    use wireart::machine::dialect::{EmitError, ParseError};
+    use wireart::machine::profile::ProfileError;
+    use wireart::machine::serial::SerialError;
+    use wireart::machine::sim::SimError;
+    use wireart::mesh::MeshError;
+    use wireart::methods::edges::EdgesError;
+    use wireart::methods::patches::template::TemplateError;
+    use wireart::methods::patches::PatchesError;
+    use wireart::network::NetworkError;
+    use wireart::output::OutputError;
+    use wireart::paths::PathError;
+    use wireart::sheet::SheetError;
+
+    /// Files the user gave that are missing, malformed or invalid.
+    macro_rules! input {
+        ($($t:ty),*) => {$(
+            impl Classify for $t {
+                fn exit(&self) -> Exit {
+                    Exit::Input
+                }
+            }
+        )*};
+    }
+    input!(
+        MeshError,
+        ProfileError,
+        EdgesError,
+        PatchesError,
+        TemplateError,
+        EvalError
+    );
+
+    impl Classify for OutputError {
+        fn exit(&self) -> Exit {
+            Exit::Output
+        }
+    }
+
+    impl Classify for NetworkError {
+        fn exit(&self) -> Exit {
+            match self {
+                NetworkError::Output(_) => Exit::Output,
+                _ => Exit::Input,
+            }
+        }
+    }
+
+    impl Classify for PathError {
+        fn exit(&self) -> Exit {
+            match self {
+                PathError::Network(e) => e.exit(),
+                PathError::Output(_) => Exit::Output,
+                PathError::Option(_) => Exit::Usage,
+                _ => Exit::Input,
+            }
+        }
+    }
+
+    impl Classify for PlanError {
+        fn exit(&self) -> Exit {
+            match self {
+                PlanError::Limits(_) => Exit::Check,
+                PlanError::BadOption { .. } => Exit::Usage,
+                PlanError::Output(_) => Exit::Output,
+                _ => Exit::Input,
+            }
+        }
+    }
+
+    /// The plan does not fit the profile's machine, or the machine would refuse a line.
+    macro_rules! check {
+        ($($t:ty),*) => {$(
+            impl Classify for $t {
+                fn exit(&self) -> Exit {
+                    Exit::Check
+                }
+            }
+        )*};
+    }
+    check!(EmitError, ParseError, SimError);
+
+    impl Classify for SheetError {
+        fn exit(&self) -> Exit {
+            match self {
+                SheetError::Render { .. } => Exit::Check,
+                _ => Exit::Input,
+            }
+        }
+    }
+
+    impl Classify for SerialError {
+        fn exit(&self) -> Exit {
+            match self {
+                SerialError::Machine { .. } => Exit::Check,
+                SerialError::Program(_) | SerialError::Journal { .. } => Exit::Input,
+                SerialError::Usage(_) => Exit::Usage,
+                _ => Exit::Device,
+            }
+        }
+    }
+
+    impl Classify for KitError {
+        fn exit(&self) -> Exit {
+            match self {
+                KitError::Edges(e) => e.exit(),
+                KitError::Patches(e) => e.exit(),
+                KitError::Paths(e) => e.exit(),
+                KitError::Plan(e) => e.exit(),
+                KitError::Emit { source, .. } => source.exit(),
+                KitError::Simulate { source, .. } => source.exit(),
+                KitError::Sheet(e) => e.exit(),
+                KitError::Eval(e) => e.exit(),
+                KitError::Output(e) => e.exit(),
+            }
+        }
+    }
 }

@@ -41,13 +41,8 @@ pub struct EdgesArgs {
     pub project_smoothed: bool,
 }
 
-/// Run method `edges` on a loaded mesh; returns the network and the summary lines.
-pub fn generate(
-    mesh: &Mesh,
-    args: &EdgesArgs,
-    model_name: &str,
-    progress: &dyn Progress,
-) -> anyhow::Result<(WireNetwork, Vec<String>)> {
+/// The library options for `args` (the model name is the caller's to set).
+pub fn options(args: &EdgesArgs) -> anyhow::Result<EdgesOptions> {
     let mut opts = EdgesOptions {
         regions: args.regions,
         triangles: args.triangles,
@@ -57,7 +52,6 @@ pub fn generate(
         persistence: args.persistence,
         feature_angle_deg: args.feature_angle,
         project_smoothed: args.project_smoothed,
-        model_name: model_name.to_string(),
         ..EdgesOptions::default()
     };
     if let Some(path) = &args.keep_edges {
@@ -74,6 +68,20 @@ pub fn generate(
         }
         opts.keep_edges_name = name;
     }
+    Ok(opts)
+}
+
+/// Run method `edges` on a loaded mesh; returns the network and the summary lines.
+pub fn generate(
+    mesh: &Mesh,
+    args: &EdgesArgs,
+    model_name: &str,
+    progress: &dyn Progress,
+) -> anyhow::Result<(WireNetwork, Vec<String>)> {
+    let opts = EdgesOptions {
+        model_name: model_name.to_string(),
+        ..options(args)?
+    };
     let r = edges::generate(mesh, &opts, progress).exit_code(Exit::Input)?;
     Ok((r.network, summary(&r.stats)))
 }

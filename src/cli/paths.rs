@@ -39,26 +39,36 @@ pub struct PathsStageArgs {
 }
 
 impl PathsStageArgs {
-    /// The stage options for `net`, with `size_mm` the scale of `--max-length ...mm`.
-    pub fn options(&self, net: &WireNetwork, size_mm: f64) -> anyhow::Result<PathOptions> {
-        let max_length = match &self.max_length {
-            Some(s) => Some(
-                s.parse::<Length>()
-                    .map_err(|e| anyhow::anyhow!("--max-length: {e}"))
-                    .exit_code(Exit::Input)?
-                    .to_units(net, size_mm),
-            ),
-            None => None,
-        };
-        Ok(PathOptions {
+    /// The stage options, without `max_length` (see [`PathsStageArgs::max_length`]).
+    pub fn options(&self) -> PathOptions {
+        PathOptions {
             composer: match self.composer {
                 ComposerArg::Euler => Composer::Euler,
                 ComposerArg::Milp => Composer::Milp,
             },
-            max_length,
             time_limit_s: self.time_limit,
             milp_cuts: !self.milp_no_cuts,
             ..PathOptions::default()
+        }
+    }
+
+    /// `--max-length`, parsed (units or mm; converted once the network is known).
+    pub fn max_length(&self) -> anyhow::Result<Option<Length>> {
+        self.max_length
+            .as_deref()
+            .map(|s| {
+                s.parse::<Length>()
+                    .map_err(|e| anyhow::anyhow!("--max-length: {e}"))
+                    .exit_code(Exit::Input)
+            })
+            .transpose()
+    }
+
+    /// The stage options for `net`, with `size_mm` the scale of `--max-length ...mm`.
+    pub fn options_for(&self, net: &WireNetwork, size_mm: f64) -> anyhow::Result<PathOptions> {
+        Ok(PathOptions {
+            max_length: self.max_length()?.map(|l| l.to_units(net, size_mm)),
+            ..self.options()
         })
     }
 }
@@ -96,7 +106,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             .exit_code(Exit::Input);
     }
     let net = WireNetwork::read(&args.network).exit_code(Exit::Input)?;
-    let opts = args.stage.options(&net, args.size)?;
+    let opts = args.stage.options_for(&net, args.size)?;
     let max_length = opts.max_length;
     let t0 = std::time::Instant::now();
     let ps = match paths::decompose(&net, &opts) {
