@@ -1,6 +1,6 @@
 //! `wireart emit plan.json --profile P -o OUT`: one machine program per wire.
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
 use anyhow::Context;
 use std::path::PathBuf;
@@ -29,7 +29,7 @@ pub fn wire_file_name(i: usize, n: usize) -> String {
 
 /// Run `wireart emit`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
-    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
+    let profile = Profile::load(&args.profile).classified()?;
     let plan = super::sheet::read_plan(&args.plan)?;
     if plan.wires.is_empty() {
         return Err(anyhow::anyhow!(
@@ -50,8 +50,8 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     let mut programs = Vec::with_capacity(n);
     for (i, w) in plan.wires.iter().enumerate() {
         let prog = emit(w, i + 1, n, &profile)
-            .with_context(|| format!("{}", args.plan.display()))
-            .exit_code(Exit::Check)?;
+            .classified()
+            .with_context(|| format!("{}", args.plan.display()))?;
         programs.push(prog);
     }
     let lines: usize = programs.iter().map(|p| p.lines.len()).sum();
@@ -67,7 +67,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
                 "{}: the plan has {n} wires; give a directory for -o (one file per wire)",
                 args.output.display()
             ))
-            .exit_code(Exit::Input);
+            .exit_code(Exit::Usage);
         }
         write_atomic(&args.output, programs[0].to_text().as_bytes(), ctx.force)?;
     } else {

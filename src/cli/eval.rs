@@ -3,7 +3,7 @@
 //! count (`paths` decomposition, and the Euler bound) and total length. Wires are drawn with a radius of 0.5 % of the image
 //! side, i.e. proportional to the view size (see `wireart::eval`).
 
-use super::exit::{Exit, WithExit};
+use super::exit::Classified;
 use super::Ctx;
 use std::path::PathBuf;
 use wireart::eval::{evaluate, EvalOptions};
@@ -23,12 +23,10 @@ pub struct Args {
 
 /// Run `wireart eval`.
 pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let mesh = wireart::mesh::load(&args.model)
-        .exit_code(Exit::Input)?
-        .mesh;
-    let net = WireNetwork::read(&args.network).exit_code(Exit::Input)?;
+    let mesh = wireart::mesh::load(&args.model).classified()?.mesh;
+    let net = WireNetwork::read(&args.network).classified()?;
     let name = args.model.display().to_string();
-    let r = evaluate(&mesh, &net, &name, &EvalOptions::default()).exit_code(Exit::Input)?;
+    let r = evaluate(&mesh, &net, &name, &EvalOptions::default()).classified()?;
     if args.json {
         let mut v = serde_json::to_value(&r)?;
         if let Some(o) = v.as_object_mut() {

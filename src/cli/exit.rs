@@ -120,6 +120,7 @@ mod table {
     use wireart::kit::KitError;
     use wireart::machine::dialect::{EmitError, ParseError};
     use wireart::machine::profile::ProfileError;
+    use wireart::machine::serial::job::JobError;
     use wireart::machine::serial::SerialError;
     use wireart::machine::sim::SimError;
     use wireart::mesh::MeshError;
@@ -129,6 +130,7 @@ mod table {
     use wireart::network::NetworkError;
     use wireart::output::OutputError;
     use wireart::paths::PathError;
+    use wireart::sheet::wires::WiresError;
     use wireart::sheet::SheetError;
 
     /// Files the user gave that are missing, malformed or invalid.
@@ -212,9 +214,35 @@ mod table {
         fn exit(&self) -> Exit {
             match self {
                 SerialError::Machine { .. } => Exit::Check,
-                SerialError::Program(_) | SerialError::Journal { .. } => Exit::Input,
+                SerialError::Program(_) => Exit::Input,
+                SerialError::Journal { .. } => Exit::Output,
                 SerialError::Usage(_) => Exit::Usage,
                 _ => Exit::Device,
+            }
+        }
+    }
+
+    impl Classify for JobError {
+        fn exit(&self) -> Exit {
+            match self {
+                JobError::NoPrograms => Exit::Usage,
+                JobError::Read { .. }
+                | JobError::JournalRead(_)
+                | JobError::Program(_)
+                | JobError::Dialect { .. } => Exit::Input,
+                JobError::JournalWrite(_) => Exit::Output,
+                JobError::Simulation { .. } | JobError::Violation { .. } => Exit::Check,
+            }
+        }
+    }
+
+    impl Classify for WiresError {
+        fn exit(&self) -> Exit {
+            match self {
+                WiresError::Network(e) => e.exit(),
+                WiresError::Paths(e) => e.exit(),
+                WiresError::Plan(e) => e.exit(),
+                _ => Exit::Input,
             }
         }
     }

@@ -1,6 +1,6 @@
 //! `wireart generate MODEL --method edges|patches -o network.json|network.obj`.
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
 use std::path::PathBuf;
 
@@ -38,9 +38,9 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             "{}: unknown network format; use a .json or .obj file name",
             args.output.display()
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
-    let loaded = wireart::mesh::load(&args.model).exit_code(Exit::Input)?;
+    let loaded = wireart::mesh::load(&args.model).classified()?;
     let mesh = loaded.mesh;
     let bar = super::progress::Bar::new(ctx.quiet);
     let name = args.model.display().to_string();
@@ -54,9 +54,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     };
     let mut network = network;
     let counts = composition_counts(&mut network);
-    network
-        .write(&args.output, ctx.force)
-        .exit_code(Exit::Output)?;
+    network.write(&args.output, ctx.force).classified()?;
     if !ctx.quiet {
         for line in summary {
             println!("{line}");

@@ -1,6 +1,6 @@
 //! Options of method `edges` for `wireart generate` (and `make`), and the run of the method.
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use anyhow::Context;
 use std::path::PathBuf;
 use wireart::methods::edges::{self, EdgesOptions, EdgesStats};
@@ -59,7 +59,7 @@ pub fn options(args: &EdgesArgs) -> anyhow::Result<EdgesOptions> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("{name}: cannot read the keep-edges file"))
             .exit_code(Exit::Input)?;
-        opts.keep_edges = parse_obj_polylines(&text, &name).exit_code(Exit::Input)?;
+        opts.keep_edges = parse_obj_polylines(&text, &name).classified()?;
         if opts.keep_edges.is_empty() {
             return Err(anyhow::anyhow!(
                 "{name}: no polylines (`l` lines) in the keep-edges file"
@@ -82,7 +82,7 @@ pub fn generate(
         model_name: model_name.to_string(),
         ..options(args)?
     };
-    let r = edges::generate(mesh, &opts, progress).exit_code(Exit::Input)?;
+    let r = edges::generate(mesh, &opts, progress).classified()?;
     Ok((r.network, summary(&r.stats)))
 }
 

@@ -1,7 +1,7 @@
 //! Options of method `patches` for `wireart generate` (and `make`), and the call into
 //! [`wireart::methods::patches::generate`].
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use anyhow::Context;
 use std::path::PathBuf;
 use wireart::methods::patches::{template::Template, PatchesOptions, TemplateChoice};
@@ -46,11 +46,11 @@ pub fn options(args: &PatchesArgs) -> anyhow::Result<PatchesOptions> {
             let text = std::fs::read_to_string(&path)
                 .with_context(|| format!("{file}: cannot read the template (give sphere24, sphere54, torus24, torus54 or a quad-mesh OBJ)"))
                 .exit_code(Exit::Input)?;
-            TemplateChoice::Quads(Template::from_obj_str(file, &text).exit_code(Exit::Input)?)
+            TemplateChoice::Quads(Template::from_obj_str(file, &text).classified()?)
         }
     };
     if args.curves == 0 {
-        return Err(anyhow::anyhow!("--curves must be at least 1")).exit_code(Exit::Input);
+        return Err(anyhow::anyhow!("--curves must be at least 1")).exit_code(Exit::Usage);
     }
     let mut o = PatchesOptions {
         template,
@@ -72,5 +72,5 @@ pub fn generate(
     progress: &dyn wireart::progress::Progress,
 ) -> anyhow::Result<wireart::WireNetwork> {
     let opts = options(args)?;
-    wireart::methods::patches::generate(mesh, &opts, progress).exit_code(Exit::Input)
+    wireart::methods::patches::generate(mesh, &opts, progress).classified()
 }

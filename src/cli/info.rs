@@ -2,7 +2,7 @@
 //! (components, boundary loops, non-manifold edges and vertices, genus, orientation), its
 //! bounding box and area.
 
-use super::exit::{Exit, WithExit};
+use super::exit::Classified;
 use super::Ctx;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -20,7 +20,7 @@ pub struct Args {
 
 /// Run `wireart info`.
 pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
-    let loaded = load(&args.model).exit_code(Exit::Input)?;
+    let loaded = load(&args.model).classified()?;
     let topo = Topology::new(&loaded.mesh);
     let info = summary(&args.model.display().to_string(), &loaded, &topo);
     if args.json {

@@ -55,13 +55,12 @@ pub struct Args {
 fn load_model(model: Option<&Path>) -> anyhow::Result<(Loaded, String)> {
     match model {
         Some(p) => Ok((
-            mesh::load(p).exit_code(Exit::Input)?,
+            mesh::load(p).classified()?,
             p.file_name()
                 .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
         )),
         None => Ok((
-            mesh::load_bytes(BUNDLED_MODEL, BUNDLED_NAME, MeshFormat::Obj)
-                .exit_code(Exit::Input)?,
+            mesh::load_bytes(BUNDLED_MODEL, BUNDLED_NAME, MeshFormat::Obj).classified()?,
             BUNDLED_NAME.to_string(),
         )),
     }
@@ -91,11 +90,11 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             "--size must be a positive number of mm, not {}",
             args.size
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
     // Everything that can be checked before the long stages is checked first.
-    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
-    let out = OutputDir::create(&args.output, ctx.force).exit_code(Exit::Output)?;
+    let profile = Profile::load(&args.profile).classified()?;
+    let out = OutputDir::create(&args.output, ctx.force).classified()?;
     let bar = super::progress::Bar::new(ctx.quiet);
     let t = Instant::now();
     let (loaded, model_name) = load_model(args.model.as_deref())?;

@@ -2,7 +2,7 @@
 //! [--size MM] [--time-limit S] [--json]`: split a wire network into the fewest continuous
 //! wires and print one line per wire (or JSON).
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
 use anyhow::Context as _;
 use serde_json::json;
@@ -59,7 +59,7 @@ impl PathsStageArgs {
             .map(|s| {
                 s.parse::<Length>()
                     .map_err(|e| anyhow::anyhow!("--max-length: {e}"))
-                    .exit_code(Exit::Input)
+                    .exit_code(Exit::Usage)
             })
             .transpose()
     }
@@ -99,13 +99,13 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             "{}: unknown paths format; use a .json or .obj file name",
             args.output.display()
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
     if !(args.size.is_finite() && args.size > 0.0) {
         return Err(anyhow::anyhow!("--size must be a positive number of mm"))
-            .exit_code(Exit::Input);
+            .exit_code(Exit::Usage);
     }
-    let net = WireNetwork::read(&args.network).exit_code(Exit::Input)?;
+    let net = WireNetwork::read(&args.network).classified()?;
     let opts = args.stage.options_for(&net, args.size)?;
     let max_length = opts.max_length;
     let t0 = std::time::Instant::now();
@@ -122,7 +122,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         }
     };
     let secs = t0.elapsed().as_secs_f64();
-    ps.write(&args.output, ctx.force).exit_code(Exit::Output)?;
+    ps.write(&args.output, ctx.force).classified()?;
 
     let stats = ps.stats();
     let meta = &ps.meta;

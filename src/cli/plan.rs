@@ -1,8 +1,9 @@
 //! `wireart plan PATHS --profile P [--size MM] [--pitch MM] [--tolerance MM] -o plan.json`:
 //! turn paths into a bend plan for a machine profile and print a per-wire summary.
 
-use super::exit::{Exit, WithExit};
+use super::exit::Classified;
 use super::Ctx;
+use anyhow::Context as _;
 use std::path::PathBuf;
 use wireart::bend::{plan, PlanError, PlanOptions};
 use wireart::machine::profile::Profile;
@@ -56,29 +57,18 @@ pub struct Args {
 
 /// Run `wireart plan`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
-    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
+    let profile = Profile::load(&args.profile).classified()?;
     let limits = profile.limits();
-    let paths = PathSet::read(&args.paths).exit_code(Exit::Input)?;
+    let paths = PathSet::read(&args.paths).classified()?;
     let opts = args.stage.options(args.size);
     let source = args.paths.display().to_string();
-    let result = plan(&paths, &opts, &limits);
-    let bend_plan = match result {
+    let bend_plan = match plan(&paths, &opts, &limits) {
         Ok(p) => p,
-        Err(e) => {
-            let code = match e {
-                PlanError::Limits(_) => Exit::Check,
-                PlanError::Output(_) => Exit::Output,
-                _ => Exit::Input,
-            };
-            return Err(anyhow::anyhow!("{source}: {e}")).exit_code(code);
-        }
+        // An option's value is the user's, not the paths file's.
+        Err(e @ PlanError::BadOption { .. }) => return Err(e).classified(),
+        Err(e) => return Err(e).classified().with_context(|| source),
     };
-    bend_plan
-        .write(&args.output, ctx.force)
-        .map_err(|e| match e {
-            PlanError::Output(o) => anyhow::Error::new(o),
-            other => anyhow::Error::new(other),
-        })?;
+    bend_plan.write(&args.output, ctx.force).classified()?;
     if !ctx.quiet {
         let pitch = args
             .stage

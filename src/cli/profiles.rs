@@ -1,6 +1,6 @@
 //! `wireart profiles`: list the bundled machine profiles, or print one as TOML.
 
-use super::exit::{Exit, WithExit};
+use super::exit::Classified;
 use super::Ctx;
 use wireart::machine::profile::{Profile, BUNDLED};
 
@@ -25,7 +25,7 @@ pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
     match args.action {
         None => {
             for (name, text) in BUNDLED {
-                let p = Profile::from_toml(text, name).exit_code(Exit::Input)?;
+                let p = Profile::from_toml(text, name).classified()?;
                 println!("{name:<10} {}", p.machine.description);
             }
             Ok(())
@@ -34,7 +34,7 @@ pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
             if let Some(text) = Profile::bundled_text(&name) {
                 print!("{text}");
             } else {
-                let p = Profile::load(&name).exit_code(Exit::Input)?;
+                let p = Profile::load(&name).classified()?;
                 print!("{}", p.to_toml());
             }
             Ok(())

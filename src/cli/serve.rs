@@ -8,7 +8,7 @@
 //! path printed, the link moved) and the wire formed so far is kept, so `wireart stream --resume`
 //! can finish the job.
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
 use anyhow::Context;
 use std::io::Write;
@@ -78,14 +78,14 @@ pub fn run(
             "--corrupt {}: must be in [0, 1]",
             args.corrupt
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
     if !(args.process_ms >= 0.0 && args.process_ms.is_finite()) {
         return Err(anyhow::anyhow!(
             "--process-ms {}: must be ≥ 0",
             args.process_ms
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
     // Refuse to clobber outputs before serving, not after the job.
     for p in [output, report].into_iter().flatten() {
@@ -120,7 +120,7 @@ pub fn run(
 
     let mut sessions = 0usize;
     'device: loop {
-        let mut pty = Pty::open().exit_code(Exit::Device)?;
+        let mut pty = Pty::open().classified()?;
         pty.release_slave();
         if let Some(link) = &args.link {
             make_link(link, &pty.path).exit_code(Exit::Output)?;

@@ -1,7 +1,7 @@
 //! `wireart sheet plan.json [--paper a4|letter] [--fit] -o sheets/`: print-ready SVG assembly
 //! sheets in real millimetres.
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
 use anyhow::Context as _;
 use std::path::PathBuf;
@@ -39,23 +39,9 @@ fn parse_paper(s: &str) -> Result<Paper, String> {
     Paper::parse(s).ok_or_else(|| format!("unknown paper '{s}'; use a4 or letter"))
 }
 
-/// Read a plan file.
+/// Read and validate a plan file (exit code by [`wireart::bend::PlanError`]).
 pub fn read_plan(path: &std::path::Path) -> anyhow::Result<BendPlan> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read", path.display()))
-        .exit_code(Exit::Input)?;
-    let plan: BendPlan = serde_json::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}: not a bend plan: {e}", path.display()))
-        .exit_code(Exit::Input)?;
-    if plan.version != 1 {
-        return Err(anyhow::anyhow!(
-            "{}: plan version {} is not supported; this wireart reads version 1",
-            path.display(),
-            plan.version
-        ))
-        .exit_code(Exit::Input);
-    }
-    Ok(plan)
+    BendPlan::read(path).classified()
 }
 
 /// Run `wireart sheet`.
@@ -65,7 +51,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             return Err(anyhow::anyhow!(
                 "--wire-diameter must be a positive number of mm, not {d}"
             ))
-            .exit_code(Exit::Input);
+            .exit_code(Exit::Usage);
         }
     }
     let plan = read_plan(&args.plan)?;
@@ -87,7 +73,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             |n| n.to_string_lossy().into_owned(),
         ),
     };
-    let pages = sheets(&plan, &opts).exit_code(Exit::Input)?;
+    let pages = sheets(&plan, &opts).classified()?;
     let dir = OutputDir::create(&args.output, ctx.force)?;
     for p in &pages {
         let path = dir.path().join(&p.file_name);
@@ -97,7 +83,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         if args.png {
             let (w_mm, _) = args.paper.size_mm();
             let px = (w_mm / 25.4 * 150.0).round() as u32;
-            let img = wireart::sheet::png::render(&p.svg, px).exit_code(Exit::Output)?;
+            let img = wireart::sheet::png::render(&p.svg, px).classified()?;
             let png = path.with_extension("png");
             std::fs::write(&png, img.png())
                 .with_context(|| format!("{}: cannot write", png.display()))

@@ -6,7 +6,7 @@
 //! formed wire off its plan (deviation over the plan's + `--tolerance`, or a bend over 0.1° off),
 //! or on a collision with `--fail-on-collision`.
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
 use anyhow::Context;
 use std::path::PathBuf;
@@ -69,7 +69,7 @@ fn springback_override(args: &Args) -> anyhow::Result<Option<Springback>> {
         .map(|s| {
             SpringbackSpec::parse_override(s)
                 .map_err(|e| anyhow::anyhow!("--springback {e}"))
-                .exit_code(Exit::Input)
+                .exit_code(Exit::Usage)
                 .map(|spec| spec.model())
         })
         .transpose()
@@ -77,7 +77,7 @@ fn springback_override(args: &Args) -> anyhow::Result<Option<Springback>> {
 
 /// `--serve`: the profile and simulator options, then the device (src/cli/serve.rs).
 fn serve_run(args: &Args, ctx: Ctx) -> anyhow::Result<()> {
-    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
+    let profile = Profile::load(&args.profile).classified()?;
     let springback = springback_override(args)?;
     let opts = SimOptions {
         springback,
@@ -99,22 +99,22 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         return Err(anyhow::anyhow!(
             "--serve takes no PROGRAM: a host streams it (wireart stream --port DEVICE)"
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
     let Some(program) = args.program.clone().filter(|_| !args.serve.serve) else {
         if args.serve.serve {
             return serve_run(&args, ctx);
         }
-        return Err(anyhow::anyhow!("give a PROGRAM file to simulate")).exit_code(Exit::Input);
+        return Err(anyhow::anyhow!("give a PROGRAM file to simulate")).exit_code(Exit::Usage);
     };
-    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
+    let profile = Profile::load(&args.profile).classified()?;
     let springback = springback_override(&args)?;
     if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
         return Err(anyhow::anyhow!(
             "--tolerance {}: must be ≥ 0",
             args.tolerance
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
     let text = std::fs::read_to_string(&program)
         .with_context(|| format!("{}: cannot read", program.display()))

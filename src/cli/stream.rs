@@ -2,18 +2,19 @@
 //! port in the profile's protocol, journaling every acknowledged line so an interrupted job can be
 //! resumed with `--resume JOURNAL`.
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Classify, Exit, WithExit};
 use super::Ctx;
-use anyhow::{bail, Context};
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{BufRead, IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use wireart::machine::serial::host::{self, Flow, HostOptions, Item, Operator};
-use wireart::machine::serial::journal::{self, Header, Journal, ProgramRef};
-use wireart::machine::serial::{program_from_text, pty, Protocol, SerialError};
+use wireart::machine::serial::job::{JobRequest, StreamJob};
+use wireart::machine::serial::journal::Journal;
+use wireart::machine::serial::{pty, Protocol, SerialError};
 use wireart::machine::Profile;
 
 /// Arguments of `wireart stream`.
@@ -61,263 +62,47 @@ pub struct Args {
 
 /// Run `wireart stream`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
-    let profile = Profile::load(&args.profile).exit_code(Exit::Input)?;
-    let protocol: Protocol = profile.serial.protocol.into();
-    let baud = args.baud.unwrap_or(profile.serial.baud);
-    let flow = match args.flow.as_str() {
-        "counting" => Flow::CharCounting,
-        "wait" => Flow::SendAndWait,
-        other => bail!("--flow {other}: use `counting` or `wait`"),
+    let profile = Profile::load(&args.profile).classified()?;
+    let hopts = host_options(&args, profile.serial.protocol.into())?;
+    let req = JobRequest {
+        programs: args.programs.clone(),
+        resume: args.resume.clone(),
+        journal: args.journal.clone(),
     };
-    if !(args.timeout > 0.0 && args.timeout.is_finite()) {
-        bail!("--timeout must be a positive number of seconds");
-    }
-
-    // The job: from the command line, or from the journal when resuming.
-    let (paths, loaded) = match &args.resume {
-        Some(j) => {
-            let loaded = journal::load(j).exit_code(Exit::Input)?;
-            let paths: Vec<PathBuf> = if args.programs.is_empty() {
-                loaded
-                    .header
-                    .programs
-                    .iter()
-                    .map(|p| PathBuf::from(&p.path))
-                    .collect()
-            } else {
-                args.programs.clone()
-            };
-            (paths, Some(loaded))
-        }
-        None => {
-            if args.programs.is_empty() {
-                bail!("no program given: wireart stream PROGRAM... --port DEV --profile P");
-            }
-            (args.programs.clone(), None)
-        }
-    };
-    let mut texts = Vec::new();
-    for p in &paths {
-        let t = std::fs::read_to_string(p)
-            .with_context(|| format!("cannot read program {}", p.display()))
-            .exit_code(Exit::Input)?;
-        texts.push(t);
-    }
-    let refs: Vec<ProgramRef> = paths
-        .iter()
-        .zip(&texts)
-        .map(|(p, t)| ProgramRef::of(&p.display().to_string(), t))
-        .collect();
-    let count = paths.len();
-    let programs: Vec<(String, wireart::machine::program::Program)> = paths
-        .iter()
-        .zip(&texts)
-        .enumerate()
-        .map(|(i, (p, t))| {
-            let name = p
-                .file_name()
-                .map(|n| n.to_string_lossy().to_string())
-                .unwrap_or_else(|| p.display().to_string());
-            (name, program_from_text(t, i + 1, count))
-        })
-        .collect();
-    // The firmware's own parser rules (line length, real-time characters, checksum marks).
-    let items = host::job_items(&programs, protocol).exit_code(Exit::Input)?;
-    // The profile's dialect, as the firmware parses it: every command must be one it accepts.
-    for (p, t) in paths.iter().zip(&texts) {
-        wireart::machine::dialect::parse(t, &profile)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))
-            .exit_code(Exit::Input)?;
-    }
-
-    let journal_path = match (&args.resume, &args.journal) {
-        (Some(j), _) => j.clone(),
-        (None, Some(j)) => j.clone(),
-        (None, None) => {
-            let mut s = paths[0].clone().into_os_string();
-            s.push(".journal");
-            PathBuf::from(s)
-        }
-    };
-
-    // Where to start.
-    let plan = match &loaded {
-        Some(l) => {
-            if l.header.programs.len() != refs.len()
-                || l.header
-                    .programs
-                    .iter()
-                    .zip(&refs)
-                    .any(|(a, b)| a.fnv1a != b.fnv1a || a.lines != b.lines)
-            {
-                return Err(SerialError::Journal {
-                    path: journal_path.display().to_string(),
-                    msg: "the programs changed since this journal was written; stream them anew"
-                        .into(),
-                })
-                .exit_code(Exit::Input);
-            }
-            if l.header.protocol != protocol.to_string() {
-                return Err(SerialError::Journal {
-                    path: journal_path.display().to_string(),
-                    msg: format!(
-                        "written for protocol {}, the profile speaks {protocol}",
-                        l.header.protocol
-                    ),
-                })
-                .exit_code(Exit::Input);
-            }
-            journal::resume_plan(&items, &l.acked)
-        }
-        None => journal::resume_plan(&items, &[]),
-    };
-    let steps: usize = programs
-        .iter()
-        .map(|(_, p)| p.lines.iter().filter_map(|l| l.step).max().unwrap_or(0))
-        .sum();
-    let to_send = plan
-        .order
-        .iter()
-        .filter(|&&i| !items[i].cmd.is_empty())
-        .count();
-
-    if loaded.is_some() {
-        if plan.start >= items.len() {
+    let job = StreamJob::load(&req, &profile).classified()?;
+    if job.resumed.is_some() {
+        if job.is_finished() {
             eprintln!("wireart: the journal shows the whole job acknowledged; nothing to resume");
             return Ok(());
         }
-        eprintln!(
-            "resume at {}; {} set-up line(s) sent again first",
-            items[plan.start].describe(),
-            plan.preamble.len()
-        );
-        if !plan.skipped.is_empty() {
-            eprintln!(
-                "warning: bend step interrupted: these lines were not acknowledged and are not sent (finish that step by hand if it did not complete):"
-            );
-            for &i in &plan.skipped {
-                eprintln!("  {}", items[i].describe());
-            }
-        }
+        print_resume(&job);
     }
-
+    let baud = args.baud.unwrap_or(profile.serial.baud);
     if args.dry_run {
-        // Run every program on the simulated machine: what it refuses, the firmware would too.
-        let sim_opts = wireart::machine::sim::SimOptions {
-            springback: None,
-            die_radius_mm: None,
-        };
-        for (p, t) in paths.iter().zip(&texts) {
-            let r = wireart::machine::sim::simulate_text(t, &profile, &sim_opts)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))
-                .exit_code(Exit::Check)?;
-            println!(
-                "{}: {} bends, developed {:.2} mm, {} violations, {} collisions (offline simulation)",
-                p.display(),
-                r.bends.len(),
-                r.developed_length_mm,
-                r.violations.len(),
-                r.collisions.len()
-            );
-            if let Some(v) = r.violations.first() {
-                return Err(anyhow::anyhow!("{}: {}", p.display(), v.message))
-                    .exit_code(Exit::Check);
-            }
-        }
-        println!(
-            "dry run: {} program(s), {} lines ({} to send), {} bend steps; protocol {protocol} at {baud} baud; journal {}",
-            programs.len(),
-            items.len(),
-            to_send,
-            steps,
-            journal_path.display()
-        );
-        if loaded.is_none() && journal_path.exists() && !ctx.force {
-            bail!(
-                "journal {} exists: resume with --resume, or pass --force to start over",
-                journal_path.display()
-            );
-        }
-        return Ok(());
+        return dry_run(&job, &profile, baud, ctx);
     }
-
     let port_name = args
         .port
         .clone()
-        .context("--port is required (or use --dry-run)")?;
+        .context("--port is required (or use --dry-run)")
+        .exit_code(Exit::Usage)?;
     let interactive = std::io::stdin().is_terminal();
-    if loaded.is_some() && !args.yes {
-        if !interactive {
-            bail!("resuming needs confirmation: re-home the machine, then run again with --yes");
-        }
-        if !ask("Re-home the machine (wire in place), then press Enter to resume, or q to quit: ") {
-            return Err(SerialError::Stopped {
-                last: "not resumed".into(),
-            })
-            .exit_code(Exit::Device);
-        }
+    if job.resumed.is_some() && !args.yes {
+        confirm_resume(interactive)?;
     }
-
-    let mut port = pty::open_port(&port_name, baud).exit_code(Exit::Device)?;
-    // The journal, before anything is sent.
-    let jr = match &loaded {
-        Some(_) => {
-            let mut j = Journal::append(&journal_path).exit_code(Exit::Output)?;
-            j.resume(plan.start).exit_code(Exit::Output)?;
-            j
-        }
-        None => {
-            let header = Header {
-                wireart_journal: 1,
-                protocol: protocol.to_string(),
-                profile: args.profile.clone(),
-                programs: refs,
-            };
-            Journal::create(&journal_path, &header, ctx.force).exit_code(Exit::Output)?
-        }
-    };
-
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second Ctrl-C while stopping is ignored: the stop sequence is short and bounded.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
-
-    let mut hopts = HostOptions::new(protocol);
-    hopts.flow = flow;
-    hopts.unlock = args.unlock;
-    hopts.reply_timeout = Duration::from_secs_f64(args.timeout);
-    hopts.banner_timeout = Duration::from_secs_f64(args.banner_wait.max(0.1));
-
-    let bar = ProgressBar::hidden();
-    if !ctx.quiet && std::io::stderr().is_terminal() {
-        bar.set_draw_target(ProgressDrawTarget::stderr());
-    }
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} lines ({eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar.set_length(plan.order.len() as u64);
-    let log = match &args.log {
-        Some(p) => Some(
-            std::fs::File::create(p)
-                .with_context(|| format!("cannot write the log {}", p.display()))
-                .exit_code(Exit::Output)?,
-        ),
-        None => None,
-    };
+    let mut port = pty::open_port(&port_name, baud).classified()?;
+    let journal = job.open_journal(&args.profile, ctx.force).classified()?;
+    let bar = progress_bar(ctx, job.plan.order.len());
     let mut op = CliOperator {
-        journal: jr,
+        journal,
         bar: bar.clone(),
         yes: args.yes,
         interactive,
-        stop: stop.clone(),
-        log,
+        stop: stop_on_ctrl_c(),
+        log: open_log(args.log.as_deref())?,
         done: 0,
     };
-    let result = host::stream(&mut port, &items, &plan.order, &hopts, &mut op);
+    let result = host::stream(&mut port, &job.items, &job.plan.order, &hopts, &mut op);
     bar.finish_and_clear();
     match result {
         Ok(sum) => {
@@ -329,28 +114,152 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
                     sum.resends,
                     sum.probes,
                     sum.elapsed.as_secs_f64(),
-                    journal_path.display()
+                    job.journal_path.display()
                 );
             }
             Ok(())
         }
-        Err(e) => {
-            let code = match e {
-                SerialError::Machine { .. } => Exit::Check,
-                SerialError::Program(_) | SerialError::Usage(_) => Exit::Input,
-                _ => Exit::Device,
-            };
-            let hint = match e {
-                SerialError::Machine { .. } => String::new(),
-                _ => format!(
-                    "; resume with: wireart stream --resume {} --port {port_name} --profile {}",
-                    journal_path.display(),
-                    args.profile
-                ),
-            };
-            Err(anyhow::Error::new(e).context(format!("stream stopped{hint}"))).exit_code(code)
+        Err(e) => Err(stopped(e, &job, &port_name, &args.profile)),
+    }
+}
+
+/// The host's options from the arguments.
+fn host_options(args: &Args, protocol: Protocol) -> anyhow::Result<HostOptions> {
+    let flow = match args.flow.as_str() {
+        "counting" => Flow::CharCounting,
+        "wait" => Flow::SendAndWait,
+        other => {
+            return Err(anyhow::anyhow!("--flow {other}: use `counting` or `wait`"))
+                .exit_code(Exit::Usage)
+        }
+    };
+    if !(args.timeout > 0.0 && args.timeout.is_finite()) {
+        return Err(anyhow::anyhow!(
+            "--timeout must be a positive number of seconds"
+        ))
+        .exit_code(Exit::Usage);
+    }
+    let mut hopts = HostOptions::new(protocol);
+    hopts.flow = flow;
+    hopts.unlock = args.unlock;
+    hopts.reply_timeout = Duration::from_secs_f64(args.timeout);
+    hopts.banner_timeout = Duration::from_secs_f64(args.banner_wait.max(0.1));
+    Ok(hopts)
+}
+
+/// Where a resumed job starts, and the lines of an interrupted step that are not sent.
+fn print_resume(job: &StreamJob) {
+    let (items, plan) = (&job.items, &job.plan);
+    eprintln!(
+        "resume at {}; {} set-up line(s) sent again first",
+        items[plan.start].describe(),
+        plan.preamble.len()
+    );
+    if !plan.skipped.is_empty() {
+        eprintln!(
+            "warning: bend step interrupted: these lines were not acknowledged and are not sent (finish that step by hand if it did not complete):"
+        );
+        for &i in &plan.skipped {
+            eprintln!("  {}", items[i].describe());
         }
     }
+}
+
+/// `--dry-run`: every program on the simulated machine, and what streaming would send.
+fn dry_run(job: &StreamJob, profile: &Profile, baud: u32, ctx: Ctx) -> anyhow::Result<()> {
+    job.dry_run(profile, |r| {
+        println!(
+            "{}: {} bends, developed {:.2} mm, {} violations, {} collisions (offline simulation)",
+            r.path.display(),
+            r.bends,
+            r.developed_length_mm,
+            r.violations,
+            r.collisions
+        )
+    })
+    .classified()?;
+    println!(
+        "dry run: {} program(s), {} lines ({} to send), {} bend steps; protocol {} at {baud} baud; journal {}",
+        job.programs.len(),
+        job.items.len(),
+        job.to_send(),
+        job.steps(),
+        job.protocol,
+        job.journal_path.display()
+    );
+    if job.resumed.is_none() && job.journal_path.exists() && !ctx.force {
+        return Err(anyhow::anyhow!(
+            "journal {} exists: resume with --resume, or pass --force to start over",
+            job.journal_path.display()
+        ))
+        .exit_code(Exit::Input);
+    }
+    Ok(())
+}
+
+/// A resume waits for the operator to re-home the machine.
+fn confirm_resume(interactive: bool) -> anyhow::Result<()> {
+    if !interactive {
+        return Err(anyhow::anyhow!(
+            "resuming needs confirmation: re-home the machine, then run again with --yes"
+        ))
+        .exit_code(Exit::Input);
+    }
+    if !ask("Re-home the machine (wire in place), then press Enter to resume, or q to quit: ") {
+        return Err(SerialError::Stopped {
+            last: "not resumed".into(),
+        })
+        .classified();
+    }
+    Ok(())
+}
+
+/// A flag Ctrl-C sets; the host stops the machine when it sees it.
+fn stop_on_ctrl_c() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // A second Ctrl-C while stopping is ignored: the stop sequence is short and bounded.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    stop
+}
+
+/// The progress bar over the lines to send, on a terminal unless `-q`.
+fn progress_bar(ctx: Ctx, lines: usize) -> ProgressBar {
+    let bar = ProgressBar::hidden();
+    if !ctx.quiet && std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} lines ({eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_length(lines as u64);
+    bar
+}
+
+fn open_log(path: Option<&Path>) -> anyhow::Result<Option<std::fs::File>> {
+    path.map(|p| {
+        std::fs::File::create(p)
+            .with_context(|| format!("cannot write the log {}", p.display()))
+            .exit_code(Exit::Output)
+    })
+    .transpose()
+}
+
+/// The error a stopped stream ends with: its cause, and how to resume where it makes sense.
+fn stopped(e: SerialError, job: &StreamJob, port: &str, profile: &str) -> anyhow::Error {
+    let code = e.exit();
+    let hint = match e {
+        SerialError::Machine { .. } => String::new(),
+        _ => format!(
+            "; resume with: wireart stream --resume {} --port {port} --profile {profile}",
+            job.journal_path.display()
+        ),
+    };
+    anyhow::Error::new(e)
+        .context(format!("stream stopped{hint}"))
+        .context(code)
 }
 
 fn ask(prompt: &str) -> bool {

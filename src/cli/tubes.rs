@@ -1,13 +1,14 @@
 //! `wireart tubes INPUT -o tubes.obj [--radius R]`: a tube mesh (spheres, cylinders, end tori)
 //! of a network, paths or plan, one OBJ group per wire.
 
-use super::exit::{Exit, WithExit};
-use super::preview::{check_radius, default_radius, load_wires};
+use super::exit::{Classified, Exit, WithExit};
+use super::preview::check_radius;
 use super::Ctx;
 use std::path::PathBuf;
 use wireart::network::extension;
 use wireart::output::write_atomic;
 use wireart::sheet::tubes::{tube_mesh, TubeOptions};
+use wireart::sheet::wires::Wires;
 
 /// Arguments of `wireart tubes`.
 #[derive(clap::Args)]
@@ -34,17 +35,17 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             "{}: the tube mesh is written as .obj",
             args.output.display()
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
     if !(3..=256).contains(&args.segments) {
         return Err(anyhow::anyhow!(
             "--segments must be between 3 and 256, not {}",
             args.segments
         ))
-        .exit_code(Exit::Input);
+        .exit_code(Exit::Usage);
     }
-    let wires = load_wires(&args.input)?;
-    let radius = args.radius.unwrap_or_else(|| default_radius(&wires));
+    let wires = Wires::read(&args.input).classified()?;
+    let radius = args.radius.unwrap_or_else(|| wires.default_radius());
     let mesh = tube_mesh(
         &wires.polylines,
         &TubeOptions {

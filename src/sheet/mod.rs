@@ -17,6 +17,7 @@ pub mod table;
 pub mod tubes;
 pub mod views;
 pub mod wire;
+pub mod wires;
 
 use crate::bend::{BendPlan, WirePlan};
 pub use page::Paper;

@@ -20,6 +20,7 @@ pub mod ack;
 pub mod device;
 pub mod grbl;
 pub mod host;
+pub mod job;
 pub mod journal;
 pub mod marlin;
 pub mod pty;
