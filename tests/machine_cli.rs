@@ -229,7 +229,7 @@ fn several_wires_go_to_a_directory_with_stable_bytes() {
     // A single file cannot hold three wires.
     let f = dir.path().join("one.gcode");
     let o = emit(&plan, "grbl", &f, &[]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("3 wires"));
     assert!(!f.exists());
     // --compare picks the wire from the program's comment.
@@ -302,6 +302,6 @@ fn malformed_programs_fail_with_the_line_number() {
         "--springback",
         "linear:0.2,1",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("springback.a = 0.2"), "{}", stderr(&o));
 }

@@ -433,65 +433,12 @@ fn overview_lists_every_wire_and_the_total() {
     }
 }
 
-/// Numbers in a text, as tokens: the text with numbers replaced by a marker, and the numbers.
-fn tokenise(s: &str) -> (String, Vec<f64>) {
-    let mut skeleton = String::new();
-    let mut nums = Vec::new();
-    let b = s.as_bytes();
-    let mut i = 0;
-    while i < b.len() {
-        let c = b[i] as char;
-        let after_word = i > 0 && (b[i - 1] as char).is_ascii_alphanumeric();
-        let starts = c.is_ascii_digit()
-            || ((c == '-' && !after_word || c == '.')
-                && i + 1 < b.len()
-                && (b[i + 1] as char).is_ascii_digit());
-        if starts {
-            let mut j = i + 1;
-            while j < b.len() && ((b[j] as char).is_ascii_digit() || b[j] == b'.') {
-                j += 1;
-            }
-            nums.push(s[i..j].parse().unwrap_or(f64::NAN));
-            skeleton.push('#');
-            i = j;
-        } else {
-            skeleton.push(c);
-            i += 1;
-        }
-    }
-    (skeleton, nums)
-}
-
-#[test]
-fn tokeniser_separates_numbers() {
-    let (s, n) = tokenise("M1.5 -2 L3 4.25 wire-01");
-    assert_eq!(s, "M# # L# # wire-#");
-    assert_eq!(n, vec![1.5, -2.0, 3.0, 4.25, 1.0]);
-}
-
 #[test]
 fn zigzag_page_matches_its_golden_file() {
     let (_d, out) = run_sheet(&plans::zigzag(), &[]);
     for name in ["wire-01-1.svg", "wire-01-flat-1.svg"] {
         let got = std::fs::read_to_string(out.join(name)).unwrap();
-        let golden = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/golden")
-            .join(format!("zigzag-{name}"));
-        if std::env::var_os("WIREART_BLESS").is_some() {
-            std::fs::write(&golden, &got).unwrap();
-        }
-        let want = std::fs::read_to_string(&golden)
-            .expect("golden file; run with WIREART_BLESS=1 to create it");
-        let (gs, gn) = tokenise(&got);
-        let (ws, wn) = tokenise(&want);
-        assert_eq!(gs, ws, "{name}: structure differs from the golden file");
-        assert_eq!(gn.len(), wn.len());
-        for (k, (a, b)) in gn.iter().zip(&wn).enumerate() {
-            assert!(
-                (a - b).abs() <= 1e-3 + 1e-6 * b.abs(),
-                "{name}: number {k}: {a} vs golden {b}"
-            );
-        }
+        common::golden::check(&format!("zigzag-{name}"), &got);
     }
 }
 

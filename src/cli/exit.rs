@@ -189,7 +189,7 @@ mod table {
         }
     }
 
-    /// The plan does not fit the profile's machine, or the machine would refuse a line.
+    /// The plan does not fit the profile's machine.
     macro_rules! check {
         ($($t:ty),*) => {$(
             impl Classify for $t {
@@ -199,7 +199,24 @@ mod table {
             }
         )*};
     }
-    check!(EmitError, ParseError, SimError);
+    check!(EmitError);
+
+    impl Classify for ParseError {
+        fn exit(&self) -> Exit {
+            Exit::Input
+        }
+    }
+
+    impl Classify for SimError {
+        fn exit(&self) -> Exit {
+            match self {
+                // A line no firmware of the dialect would parse: the program file is bad.
+                SimError::Parse(_) => Exit::Input,
+                // A line the firmware parses but refuses to run.
+                _ => Exit::Check,
+            }
+        }
+    }
 
     impl Classify for SheetError {
         fn exit(&self) -> Exit {

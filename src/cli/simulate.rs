@@ -9,10 +9,10 @@
 use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
 use anyhow::Context;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use wireart::bend::Springback;
 use wireart::machine::profile::SpringbackSpec;
-use wireart::machine::sim::{compare, SimError, SimOptions, Simulator};
+use wireart::machine::sim::{compare, Comparison, SimOptions, SimReport, Simulator};
 use wireart::machine::Profile;
 use wireart::output::write_atomic;
 
@@ -123,62 +123,22 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         springback,
         die_radius_mm: None,
     };
-    let mut sim = Simulator::new(&profile, &opts);
-    for (i, line) in text.lines().enumerate() {
-        if let Err(e) = sim.execute_line(line, i + 1) {
-            let code = match e {
-                SimError::Parse(_) => Exit::Input,
-                _ => Exit::Check,
-            };
-            return Err(anyhow::anyhow!("{}: {e}", program.display())).exit_code(code);
-        }
-    }
-    let report = sim.finish();
-    let mut comparison = None;
+    let report = run_program(&text, &program, &profile, &opts)?;
     let mut failures: Vec<String> = report
         .violations
         .iter()
         .map(|v| v.message.clone())
         .collect();
-    if let Some(plan_path) = &args.compare {
-        let plan = super::sheet::read_plan(plan_path)?;
-        let n = args.wire.or_else(|| wire_from_comment(&text)).unwrap_or(1);
-        let Some(wire) = plan.wires.get(n.wrapping_sub(1)) else {
-            return Err(anyhow::anyhow!(
-                "{}: no wire {n} (the plan has {})",
-                plan_path.display(),
-                plan.wires.len()
-            ))
-            .exit_code(Exit::Input);
-        };
-        let c = compare(&report, wire);
-        let allowed = wire.deviation_mm + args.tolerance;
-        if c.deviation_mm.is_nan() || c.deviation_mm > allowed {
-            failures.push(format!(
-                "formed wire deviates {:.3} mm from wire {n} of {}, over the plan's {:.3} + {:.3} mm",
-                c.deviation_mm,
-                plan_path.display(),
-                wire.deviation_mm,
-                args.tolerance
-            ));
-        }
-        if c.max_bend_error_deg.is_nan() || c.max_bend_error_deg > 0.1 {
-            failures.push(if c.bends_formed != c.bends_planned {
-                format!(
-                    "{} bends formed, {} planned (wire {n} of {})",
-                    c.bends_formed,
-                    c.bends_planned,
-                    plan_path.display()
-                )
-            } else {
-                format!(
-                    "a formed bend is {:.3}° off its planned angle (over 0.1°); check the springback model",
-                    c.max_bend_error_deg
-                )
-            });
-        }
-        comparison = Some(c);
-    }
+    let comparison = match &args.compare {
+        Some(plan_path) => Some(compare_with_plan(
+            &report,
+            &text,
+            plan_path,
+            &args,
+            &mut failures,
+        )?),
+        None => None,
+    };
     if args.fail_on_collision {
         failures.extend(report.collisions.iter().map(|c| c.message.clone()));
     }
@@ -211,13 +171,81 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             eprintln!("wireart: warning: {}", c.message);
         }
     }
-    if let Some(first) = failures.first() {
-        let more = if failures.len() > 1 {
-            format!(" (and {} more)", failures.len() - 1)
-        } else {
-            String::new()
-        };
-        return Err(anyhow::anyhow!("{}: {first}{more}", program.display())).exit_code(Exit::Check);
+    fail_on(&failures, &program)
+}
+
+/// Execute `text` line by line; the report, or the first line the firmware would refuse.
+fn run_program(
+    text: &str,
+    program: &Path,
+    profile: &Profile,
+    opts: &SimOptions,
+) -> anyhow::Result<SimReport> {
+    let mut sim = Simulator::new(profile, opts);
+    for (i, line) in text.lines().enumerate() {
+        sim.execute_line(line, i + 1)
+            .classified()
+            .with_context(|| program.display().to_string())?;
     }
-    Ok(())
+    Ok(sim.finish())
+}
+
+/// `--compare`: the formed wire against its wire of the plan; what is off goes to `failures`.
+fn compare_with_plan(
+    report: &SimReport,
+    text: &str,
+    plan_path: &Path,
+    args: &Args,
+    failures: &mut Vec<String>,
+) -> anyhow::Result<Comparison> {
+    let plan = super::sheet::read_plan(plan_path)?;
+    let n = args.wire.or_else(|| wire_from_comment(text)).unwrap_or(1);
+    let Some(wire) = plan.wires.get(n.wrapping_sub(1)) else {
+        return Err(anyhow::anyhow!(
+            "{}: no wire {n} (the plan has {})",
+            plan_path.display(),
+            plan.wires.len()
+        ))
+        .exit_code(Exit::Input);
+    };
+    let c = compare(report, wire);
+    let allowed = wire.deviation_mm + args.tolerance;
+    if c.deviation_mm.is_nan() || c.deviation_mm > allowed {
+        failures.push(format!(
+            "formed wire deviates {:.3} mm from wire {n} of {}, over the plan's {:.3} + {:.3} mm",
+            c.deviation_mm,
+            plan_path.display(),
+            wire.deviation_mm,
+            args.tolerance
+        ));
+    }
+    if c.max_bend_error_deg.is_nan() || c.max_bend_error_deg > 0.1 {
+        failures.push(if c.bends_formed != c.bends_planned {
+            format!(
+                "{} bends formed, {} planned (wire {n} of {})",
+                c.bends_formed,
+                c.bends_planned,
+                plan_path.display()
+            )
+        } else {
+            format!(
+                "a formed bend is {:.3}° off its planned angle (over 0.1°); check the springback model",
+                c.max_bend_error_deg
+            )
+        });
+    }
+    Ok(c)
+}
+
+/// The first failure (and how many more) fails the command with exit code 3.
+fn fail_on(failures: &[String], program: &Path) -> anyhow::Result<()> {
+    let Some(first) = failures.first() else {
+        return Ok(());
+    };
+    let more = if failures.len() > 1 {
+        format!(" (and {} more)", failures.len() - 1)
+    } else {
+        String::new()
+    };
+    Err(anyhow::anyhow!("{}: {first}{more}", program.display())).exit_code(Exit::Check)
 }

@@ -4,6 +4,8 @@
 // Each test crate compiles this module on its own and uses only some of the helpers.
 #![allow(dead_code)]
 
+pub mod golden;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
