@@ -263,7 +263,7 @@ fn bad_inputs_give_one_line_and_leave_nothing() {
     let cases: [(&[&str], i32, &str); 3] = [
         (&["no-such-model.obj"], 1, "no-such-model.obj"),
         (&["--profile", "no-such-bender"], 1, "no-such-bender"),
-        (&["--size", "0"], 1, "--size"),
+        (&["--size", "0"], 2, "--size"),
     ];
     for (extra, code, needle) in cases {
         let out = make(t.path(), "kit", extra);

@@ -175,7 +175,7 @@ fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
     // An output name we cannot write is refused before any work.
     write_net(dir.path(), "g.json", &grid(2));
     let o = wireart_in(&["paths", "g.json", "-o", "out.txt"], dir.path());
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("unknown paths format"));
     assert!(!dir.path().join("out.txt").exists());
     let o = wireart_in(
@@ -189,7 +189,7 @@ fn bad_input_is_one_line_nonzero_and_leaves_no_file() {
         ],
         dir.path(),
     );
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--max-length"), "{}", stderr(&o));
     assert!(!dir.path().join("o.obj").exists());
     // An existing output is kept without --force (exit 4), replaced with it.

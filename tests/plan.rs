@@ -128,16 +128,18 @@ fn limits_fail_with_exit_3_unless_allowed() {
 }
 
 #[test]
-fn bad_inputs_exit_1_with_one_line() {
+fn bad_inputs_exit_1_and_bad_options_2_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
     chair(dir.path());
-    for (args, want) in [
+    for (args, code, want) in [
         (
             vec!["plan", "missing.obj", "-p", "grbl", "-o", "p.json"],
+            1,
             "missing.obj",
         ),
         (
             vec!["plan", "chair.obj", "-p", "no-such-bender", "-o", "p.json"],
+            1,
             "no-such-bender",
         ),
         (
@@ -151,11 +153,12 @@ fn bad_inputs_exit_1_with_one_line() {
                 "-o",
                 "p.json",
             ],
+            2,
             "--tolerance",
         ),
     ] {
         let o = wireart_in(&args, dir.path());
-        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
         let e = stderr(&o);
         assert!(e.contains(want), "{args:?}: {e}");
         assert_eq!(e.lines().count(), 1, "{e}");

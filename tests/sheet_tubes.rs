@@ -267,6 +267,6 @@ fn preview_rejects_bad_inputs_with_one_line() {
         .arg(dir.path().join("t.stl"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(!dir.path().join("t.stl").exists());
 }

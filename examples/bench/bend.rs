@@ -70,7 +70,7 @@ fn case(bench: &mut Bench, name: &str, paths: &PathSet, size: f64, lim: &Machine
                 let mut dev = 0.0f64;
                 let mut length = 0.0;
                 for w in &p.wires {
-                    bends += w.steps.iter().filter(|s| s.bend_deg != 0.0).count();
+                    bends += w.bend_count();
                     dev = dev.max(w.deviation_mm);
                     length += w.developed_length_mm;
                 }

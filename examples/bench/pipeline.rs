@@ -23,7 +23,7 @@ fn options(name: &str, method: &str, profile: &Profile) -> KitOptions {
         model_name: name.to_string(),
         method: match method {
             "edges" => Method::Edges(Default::default()),
-            _ => Method::Patches(Default::default()),
+            _ => Method::Patches(Box::default()),
         },
         profile: profile.clone(),
         paths: Default::default(),

@@ -55,11 +55,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         programs.push(prog);
     }
     let lines: usize = programs.iter().map(|p| p.lines.len()).sum();
-    let bends: usize = plan
-        .wires
-        .iter()
-        .map(|w| w.steps.iter().filter(|s| s.bend_deg != 0.0).count())
-        .sum();
+    let bends = plan.bend_count();
     let single = args.output.extension().is_some() && !args.output.is_dir();
     if single {
         if n != 1 {

@@ -173,6 +173,7 @@ mod table {
                 PathError::Network(e) => e.exit(),
                 PathError::Output(_) => Exit::Output,
                 PathError::Option(_) => Exit::Usage,
+                PathError::TimeLimit { .. } | PathError::Solver { .. } => Exit::Check,
                 _ => Exit::Input,
             }
         }

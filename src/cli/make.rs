@@ -70,7 +70,9 @@ fn load_model(model: Option<&Path>) -> anyhow::Result<(Loaded, String)> {
 fn options(args: &Args, profile: Profile, model_name: &str) -> anyhow::Result<KitOptions> {
     let method = match args.method {
         Method::Edges => kit::Method::Edges(super::generate_edges::options(&args.edges)?),
-        Method::Patches => kit::Method::Patches(super::generate_patches::options(&args.patches)?),
+        Method::Patches => {
+            kit::Method::Patches(Box::new(super::generate_patches::options(&args.patches)?))
+        }
     };
     Ok(KitOptions {
         model_name: model_name.to_string(),

@@ -8,7 +8,7 @@ use anyhow::Context as _;
 use serde_json::json;
 use std::path::PathBuf;
 use wireart::network::WireNetwork;
-use wireart::paths::{self, io::known_format, Composer, Length, PathError, PathOptions};
+use wireart::paths::{self, io::known_format, Composer, Length, PathOptions, PathSet};
 
 /// Which composer builds the paths.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -107,87 +107,101 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     }
     let net = WireNetwork::read(&args.network).classified()?;
     let opts = args.stage.options_for(&net, args.size)?;
-    let max_length = opts.max_length;
     let t0 = std::time::Instant::now();
-    let ps = match paths::decompose(&net, &opts) {
-        Ok(ps) => ps,
-        Err(e) => {
-            let code = match e {
-                PathError::TimeLimit { .. } | PathError::Solver { .. } => Exit::Check,
-                _ => Exit::Input,
-            };
-            return Err(e)
-                .with_context(|| args.network.display().to_string())
-                .exit_code(code);
-        }
-    };
+    let ps = paths::decompose(&net, &opts)
+        .classified()
+        .with_context(|| args.network.display().to_string())?;
     let secs = t0.elapsed().as_secs_f64();
     ps.write(&args.output, ctx.force).classified()?;
-
-    let stats = ps.stats();
-    let meta = &ps.meta;
-    let count = ps.paths.len();
-    let bound = meta.get("bound").and_then(|v| v.as_u64()).unwrap_or(0);
-    let hit = meta
-        .get("time_limit_hit")
-        .and_then(|v| v.as_bool())
-        .unwrap_or(false);
-    let split = meta
-        .get("split_paths")
-        .and_then(|v| v.as_u64())
-        .unwrap_or(0);
-    let added = meta
-        .get("pieces_added")
-        .and_then(|v| v.as_u64())
-        .unwrap_or(0);
-    if hit {
+    let run = Figures::of(&ps, &opts, secs);
+    if run.hit {
         eprintln!(
             "wireart: milp: time limit hit ({} s); the solver's best solution is used and may not be minimal",
             args.stage.time_limit
         );
     }
     if args.json {
-        let rows: Vec<_> = ps
-            .paths
-            .iter()
-            .zip(&stats)
-            .enumerate()
-            .map(|(i, (p, s))| {
-                json!({
-                    "path": i,
-                    "curves": s.curves,
-                    "closed": p.closed,
-                    "length": s.length,
-                    "max_turn_deg": s.max_turn_deg,
-                    "sum_turn_deg": s.sum_turn_deg,
-                })
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json_report(&args, &ps, &run))?
+        );
+    } else if !ctx.quiet {
+        print_table(&args, &ps, &run);
+    }
+    Ok(())
+}
+
+/// What a run of the composer reports besides the paths.
+struct Figures {
+    composer: &'static str,
+    max_length: Option<f64>,
+    bound: u64,
+    hit: bool,
+    split: u64,
+    added: u64,
+    secs: f64,
+}
+
+impl Figures {
+    fn of(ps: &PathSet, opts: &PathOptions, secs: f64) -> Figures {
+        let meta = &ps.meta;
+        let count = |key: &str| meta.get(key).and_then(|v| v.as_u64()).unwrap_or(0);
+        Figures {
+            composer: opts.composer.name(),
+            max_length: opts.max_length,
+            bound: count("bound"),
+            hit: meta
+                .get("time_limit_hit")
+                .and_then(|v| v.as_bool())
+                .unwrap_or(false),
+            split: count("split_paths"),
+            added: count("pieces_added"),
+            secs,
+        }
+    }
+}
+
+/// `--json`: the run and one row per path.
+fn json_report(args: &Args, ps: &PathSet, run: &Figures) -> serde_json::Value {
+    let rows: Vec<_> = ps
+        .paths
+        .iter()
+        .zip(ps.stats())
+        .enumerate()
+        .map(|(i, (p, s))| {
+            json!({
+                "path": i,
+                "curves": s.curves,
+                "closed": p.closed,
+                "length": s.length,
+                "max_turn_deg": s.max_turn_deg,
+                "sum_turn_deg": s.sum_turn_deg,
             })
-            .collect();
-        let doc = json!({
-            "network": args.network.display().to_string(),
-            "output": args.output.display().to_string(),
-            "composer": opts.composer.name(),
-            "count": count,
-            "bound": bound,
-            "time_limit_hit": hit,
-            "max_length": max_length,
-            "split_paths": split,
-            "pieces_added": added,
-            "total_length": ps.total_length(),
-            "seconds": secs,
-            "paths": rows,
-        });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
-        return Ok(());
-    }
-    if ctx.quiet {
-        return Ok(());
-    }
+        })
+        .collect();
+    json!({
+        "network": args.network.display().to_string(),
+        "output": args.output.display().to_string(),
+        "composer": run.composer,
+        "count": ps.paths.len(),
+        "bound": run.bound,
+        "time_limit_hit": run.hit,
+        "max_length": run.max_length,
+        "split_paths": run.split,
+        "pieces_added": run.added,
+        "total_length": ps.total_length(),
+        "seconds": run.secs,
+        "paths": rows,
+    })
+}
+
+/// One line per path and a summary.
+fn print_table(args: &Args, ps: &PathSet, run: &Figures) {
     println!(
         "{:>5} {:>7} {:>6} {:>12} {:>10} {:>10}",
         "path", "curves", "closed", "length", "max turn", "sum turn"
     );
-    for (i, (p, s)) in ps.paths.iter().zip(&stats).enumerate() {
+    for (i, (p, s)) in ps.paths.iter().zip(ps.stats()).enumerate() {
         println!(
             "{:>5} {:>7} {:>6} {:>12.4} {:>9.1}° {:>9.1}°",
             i,
@@ -199,18 +213,19 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         );
     }
     println!(
-        "{count} paths (lower bound {bound}, composer {}{}), total length {:.4}, {:.3} s -> {}",
-        opts.composer.name(),
-        if hit { ", time limit hit" } else { "" },
+        "{} paths (lower bound {}, composer {}{}), total length {:.4}, {:.3} s -> {}",
+        ps.paths.len(),
+        run.bound,
+        run.composer,
+        if run.hit { ", time limit hit" } else { "" },
         ps.total_length(),
-        secs,
+        run.secs,
         args.output.display()
     );
-    if let Some(l) = max_length {
+    if let Some(l) = run.max_length {
         println!(
-            "--max-length {l:.4} units: {split} path(s) were longer and were split into {} more piece(s)",
-            added
+            "--max-length {l:.4} units: {} path(s) were longer and were split into {} more piece(s)",
+            run.split, run.added
         );
     }
-    Ok(())
 }

@@ -88,7 +88,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             "wire", "bends", "developed mm", "cut mm", "deviation mm", "joints"
         );
         for (i, w) in bend_plan.wires.iter().enumerate() {
-            let bends = w.steps.iter().filter(|s| s.bend_deg != 0.0).count();
+            let bends = w.bend_count();
             println!(
                 "{:>5} {:>6} {:>14.1} {:>10.1} {:>13.3} {:>8}",
                 i + 1,

@@ -16,10 +16,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
-use wireart::machine::serial::device::{Device, DeviceOptions, Faults, SessionEnd};
+use wireart::machine::serial::device::{Device, DeviceOptions, DeviceStats, Faults, SessionEnd};
 use wireart::machine::serial::pty::{make_link, Pty};
 use wireart::machine::serial::Protocol;
-use wireart::machine::sim::{SimOptions, Simulator};
+use wireart::machine::sim::{SimOptions, SimReport, Simulator};
 use wireart::machine::Profile;
 use wireart::output::write_atomic;
 
@@ -64,7 +64,8 @@ pub struct ServeArgs {
     pub serve_log: Option<PathBuf>,
 }
 
-/// Serve until stopped; then write `output` (formed wire OBJ) and `report` (JSON).
+/// Serve the simulated bender until the host is done (`--once`), Ctrl-C, or forever; then
+/// write what it formed.
 pub fn run(
     args: &ServeArgs,
     profile: &Profile,
@@ -73,6 +74,41 @@ pub fn run(
     report: Option<&Path>,
     ctx: Ctx,
 ) -> anyhow::Result<()> {
+    check_args(args, [output, report], ctx)?;
+    let protocol: Protocol = profile.serial.protocol.into();
+    let mut device = Device::new(Simulator::new(profile, &sim), device_options(args, profile));
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let sessions = serve_sessions(&mut device, args, profile, &stop, ctx)?;
+    let stats = device.stats.clone();
+    let sim_report = device.into_executor().finish();
+    write_results(
+        &sim_report,
+        &stats,
+        protocol,
+        sessions,
+        args,
+        output,
+        report,
+    )?;
+    if !ctx.quiet {
+        eprintln!(
+            "served {sessions} session(s): {} lines run, {} resend requests, {} bends formed, developed {:.2} mm",
+            stats.executed,
+            stats.resends,
+            sim_report.bends.len(),
+            sim_report.developed_length_mm
+        );
+    }
+    Ok(())
+}
+
+/// Option ranges, and outputs that exist without `--force`: refused before serving, not after
+/// the job.
+fn check_args(args: &ServeArgs, outputs: [Option<&Path>; 2], ctx: Ctx) -> anyhow::Result<()> {
     if !(args.corrupt >= 0.0 && args.corrupt <= 1.0) {
         return Err(anyhow::anyhow!(
             "--corrupt {}: must be in [0, 1]",
@@ -87,8 +123,7 @@ pub fn run(
         ))
         .exit_code(Exit::Usage);
     }
-    // Refuse to clobber outputs before serving, not after the job.
-    for p in [output, report].into_iter().flatten() {
+    for p in outputs.into_iter().flatten() {
         if p.exists() && !ctx.force {
             return Err(anyhow::anyhow!(
                 "{} exists; pass --force to overwrite it",
@@ -97,8 +132,12 @@ pub fn run(
             .exit_code(Exit::Output);
         }
     }
-    let protocol: Protocol = profile.serial.protocol.into();
-    let mut opts = DeviceOptions::new(protocol);
+    Ok(())
+}
+
+/// The device's link, timing and fault options from the arguments and the profile.
+fn device_options(args: &ServeArgs, profile: &Profile) -> DeviceOptions {
+    let mut opts = DeviceOptions::new(profile.serial.protocol.into());
     opts.baud = profile.serial.baud;
     opts.model_byte_time = args.model_baud;
     opts.process = Duration::from_secs_f64(args.process_ms / 1e3);
@@ -110,45 +149,36 @@ pub fn run(
         error_at: args.error_at,
         seed: args.seed,
     };
-    let mut device = Device::new(Simulator::new(profile, &sim), opts);
+    opts
+}
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
-
+/// Open a pseudo-terminal and serve host sessions on it; a dropped link (fault injection)
+/// opens a new one. Returns the number of sessions served.
+fn serve_sessions(
+    device: &mut Device<Simulator>,
+    args: &ServeArgs,
+    profile: &Profile,
+    stop: &AtomicBool,
+    ctx: Ctx,
+) -> anyhow::Result<usize> {
     let mut sessions = 0usize;
-    'device: loop {
+    loop {
         let mut pty = Pty::open().classified()?;
         pty.release_slave();
         if let Some(link) = &args.link {
             make_link(link, &pty.path).exit_code(Exit::Output)?;
         }
-        // The path on stdout, for scripts; the rest on stderr.
-        println!("{}", pty.path.display());
-        let _ = std::io::stdout().flush();
-        if !ctx.quiet {
-            eprintln!(
-                "simulated {} bender ({protocol}, {} baud) on {}{}",
-                profile.name(),
-                profile.serial.baud,
-                pty.path.display(),
-                args.link
-                    .as_ref()
-                    .map_or(String::new(), |l| format!(" (link {})", l.display()))
-            );
-        }
+        announce(&pty.path, args, profile, ctx);
         loop {
-            if !device.wait_for_host(&mut pty.master, &stop) {
-                break 'device;
+            if !device.wait_for_host(&mut pty.master, stop) {
+                return Ok(sessions);
             }
             sessions += 1;
-            let end = device
-                .serve(&mut pty.master, &stop)
-                .exit_code(Exit::Device)?;
-            match end {
-                SessionEnd::Stopped => break 'device,
+            match device
+                .serve(&mut pty.master, stop)
+                .exit_code(Exit::Device)?
+            {
+                SessionEnd::Stopped => return Ok(sessions),
                 SessionEnd::Disconnected => {
                     if !ctx.quiet {
                         eprintln!(
@@ -156,19 +186,43 @@ pub fn run(
                             device.stats.acked
                         );
                     }
-                    continue 'device;
+                    break;
                 }
-                SessionEnd::HostClosed => {
-                    if args.once {
-                        break 'device;
-                    }
-                }
+                SessionEnd::HostClosed if args.once => return Ok(sessions),
+                SessionEnd::HostClosed => {}
             }
         }
     }
+}
 
-    let stats = device.stats.clone();
-    let sim_report = device.into_executor().finish();
+/// The device's path on stdout, for scripts; the rest on stderr.
+fn announce(path: &Path, args: &ServeArgs, profile: &Profile, ctx: Ctx) {
+    println!("{}", path.display());
+    let _ = std::io::stdout().flush();
+    if !ctx.quiet {
+        eprintln!(
+            "simulated {} bender ({}, {} baud) on {}{}",
+            profile.name(),
+            Protocol::from(profile.serial.protocol),
+            profile.serial.baud,
+            path.display(),
+            args.link
+                .as_ref()
+                .map_or(String::new(), |l| format!(" (link {})", l.display()))
+        );
+    }
+}
+
+/// The formed wire (OBJ), the report with the link's figures, and the device log.
+fn write_results(
+    sim_report: &SimReport,
+    stats: &DeviceStats,
+    protocol: Protocol,
+    sessions: usize,
+    args: &ServeArgs,
+    output: Option<&Path>,
+    report: Option<&Path>,
+) -> anyhow::Result<()> {
     let mut json = sim_report.to_json(None);
     if let Some(obj) = json.as_object_mut() {
         obj.insert(
@@ -200,15 +254,6 @@ pub fn run(
         text.push('\n');
         write_atomic(p, text.as_bytes(), true)
             .with_context(|| format!("writing the log {}", p.display()))?;
-    }
-    if !ctx.quiet {
-        eprintln!(
-            "served {sessions} session(s): {} lines run, {} resend requests, {} bends formed, developed {:.2} mm",
-            stats.executed,
-            stats.resends,
-            sim_report.bends.len(),
-            sim_report.developed_length_mm
-        );
     }
     Ok(())
 }

@@ -37,8 +37,9 @@ use std::time::Instant;
 pub enum Method {
     /// Yeh et al. 2022: region merging, edge segments, smoothing.
     Edges(EdgesOptions),
-    /// Coons-patch manifold fitting and silhouette-driven trimming.
-    Patches(PatchesOptions),
+    /// Coons-patch manifold fitting and silhouette-driven trimming (boxed: its options are
+    /// large).
+    Patches(Box<PatchesOptions>),
 }
 
 impl Method {

@@ -3,9 +3,9 @@
 //! Fields are written in declaration order; numbers are rounded so files are stable in diffs.
 
 use super::{KitOptions, WireProgram};
-use crate::bend::plan::round_to;
 use crate::bend::BendPlan;
 use crate::eval::EvalReport;
+use crate::geom::round_to;
 use crate::mesh::Mesh;
 use crate::network::WireNetwork;
 use crate::sheet::SheetPage;
@@ -135,10 +135,7 @@ impl KitReport {
             },
             wires: wires.len(),
             wires_lower_bound: crate::paths::lower_bound(network),
-            bends: wires
-                .iter()
-                .map(|w| w.steps.iter().filter(|s| s.bend_deg != 0.0).count())
-                .sum(),
+            bends: plan.bend_count(),
             developed_length_mm: round_to(wires.iter().map(|w| w.developed_length_mm).sum(), 2),
             cut_length_mm: round_to(wires.iter().map(|w| w.cut_length_mm).sum(), 2),
             max_plan_deviation_mm: round_to(max_plan_deviation(plan), 4),
