@@ -16,16 +16,19 @@ for m in cube plate-holes spot torus; do
     "$bin" make "$models/$m.obj" --method "$method" -q -o "$out/make-$m-$method" --force
   done
 done
-# The stages one by one on one model, with the second bundled profile.
+# The stages one by one on one model, with the second bundled profile, run inside the output
+# folder so that no absolute path enters a file.
 s="$out/stages"
 mkdir -p "$s"
-"$bin" generate "$models/torus.obj" --method edges -q -o "$s/net.json" --force
-"$bin" paths "$s/net.json" -q -o "$s/paths.json" --force
-"$bin" plan "$s/paths.json" --profile marlin -q -o "$s/plan.json" --force
-"$bin" emit "$s/plan.json" --profile marlin -q -o "$s/programs" --force
-"$bin" simulate "$s/programs/wire-01.gcode" --profile marlin --compare "$s/plan.json" \
-  -q -o "$s/formed.obj" --report "$s/sim.json" --force
-"$bin" sheet "$s/plan.json" -q -o "$s/sheets" --force
-"$bin" tubes "$s/plan.json" -q -o "$s/tubes.obj" --force
-"$bin" eval "$models/torus.obj" "$s/net.json" --json > "$s/eval.json"
-"$bin" info "$models/torus.obj" --json > "$s/info.json"
+cp "$models/torus.obj" "$s/"
+cd "$s"
+"$bin" generate torus.obj --method edges -q -o net.json --force
+"$bin" paths net.json -q -o paths.json --force
+"$bin" plan paths.json --profile marlin -q -o plan.json --force
+"$bin" emit plan.json --profile marlin -q -o programs --force
+"$bin" simulate programs/wire-01.gcode --profile marlin --compare plan.json \
+  -q -o formed.obj --report sim.json --force
+"$bin" sheet plan.json -q -o sheets --force
+"$bin" tubes plan.json -q -o tubes.obj --force
+"$bin" eval torus.obj net.json --json > eval.json
+"$bin" info torus.obj --json > info.json
