@@ -38,7 +38,7 @@
 //!    of itself does not count as close).
 
 use crate::bend::frame::setback;
-use crate::geom::{angle_between, point_segment_distance, Point3, Vec3};
+use crate::geom::{angle_between, any_perpendicular, point_segment_distance, Point3, Vec3};
 use std::cmp::Ordering;
 use std::collections::{BTreeSet, BinaryHeap};
 
@@ -607,16 +607,6 @@ fn fillet(pa: &Point3, pc: &Point3, pb: &Point3, r: f64) -> Option<Arc> {
         r,
         th,
     })
-}
-
-/// Some unit vector perpendicular to `d`.
-pub(crate) fn any_perpendicular(d: &Vec3) -> Vec3 {
-    let e = if d.x.abs() < 0.9 {
-        Vec3::x()
-    } else {
-        Vec3::y()
-    };
-    d.cross(&e).normalize()
 }
 
 /// Deviation of span (cs[k], cs[k+1]); returns (deviation, W index of the worst target sample,

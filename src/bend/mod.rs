@@ -5,12 +5,14 @@
 
 pub mod clearance;
 pub(crate) mod discretize;
+pub mod error;
 pub mod frame;
 pub mod limits;
 pub mod plan;
 pub mod planner;
 pub(crate) mod steps;
 
+pub use error::{PlanError, Violation};
 pub use limits::{MachineLimits, Springback};
 pub use plan::{BendPlan, Joint, StartFrame, Step, WirePlan};
-pub use planner::{plan, PlanError, PlanOptions, Violation};
+pub use planner::{plan, PlanOptions};

@@ -1,7 +1,7 @@
 //! The bend plan: the stable JSON form of what each wire's bending sequence is
 //! (see DESIGN.md "Bend plan JSON").
 
-use crate::bend::planner::PlanError;
+use crate::bend::error::PlanError;
 use crate::output::write_atomic;
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -18,6 +18,7 @@ use crate::bend::clearance;
 use crate::bend::discretize::{
     arclength, dedup, discretize, discretize_smoothed, Discretized, Params,
 };
+pub use crate::bend::error::{PlanError, Violation};
 use crate::bend::frame::arc_length;
 use crate::bend::limits::MachineLimits;
 use crate::bend::plan::{round_to, BendPlan, Joint, StartFrame, Step, WirePlan};
@@ -25,7 +26,6 @@ use crate::bend::steps::{start_frame, steps, RollRule};
 use crate::geom::{best_fit_plane, is_finite, Aabb, Point3, Vec3};
 use crate::paths::PathSet;
 use std::collections::BTreeMap;
-use std::fmt;
 
 /// Options of the planning stage.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,88 +69,6 @@ impl PlanOptions {
             .max(6.0 * limits.wire_diameter_mm)
             .max(0.5)
     }
-}
-
-/// A limit the planner could not satisfy.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Violation {
-    /// 1-based wire number in the plan.
-    pub wire: usize,
-    /// 1-based step, when the problem is at one.
-    pub step: Option<usize>,
-    /// What is wrong and what to do.
-    pub msg: String,
-}
-
-impl fmt::Display for Violation {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.step {
-            Some(s) => write!(f, "wire {}, step {}: {}", self.wire, s, self.msg),
-            None => write!(f, "wire {}: {}", self.wire, self.msg),
-        }
-    }
-}
-
-/// Errors of the planning stage and of reading and writing plans.
-#[derive(Debug, thiserror::Error)]
-pub enum PlanError {
-    /// Nothing to plan.
-    #[error("no paths to plan; the path set is empty")]
-    Empty,
-    /// A path cannot be a wire.
-    #[error("path {path}: {msg}")]
-    BadPath {
-        /// 1-based path number.
-        path: usize,
-        /// What is wrong.
-        msg: String,
-    },
-    /// An option is out of range.
-    #[error("option {name} = {value}: {msg}")]
-    BadOption {
-        /// Option name as on the command line.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-        /// The allowed range.
-        msg: String,
-    },
-    /// Machine limits that cannot be met.
-    #[error("{}{}; pass --allow-violations to write the plan anyway",
-        .0.first().map(|v| v.to_string()).unwrap_or_default(),
-        if .0.len() > 1 { format!(" (and {} more)", .0.len() - 1) } else { String::new() })]
-    Limits(Vec<Violation>),
-    /// A plan file could not be read.
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
-    },
-    /// A plan file is not valid JSON of the plan format.
-    #[error("{path}:{line}:{column}: not a bend plan: {msg}")]
-    Json {
-        /// The file.
-        path: std::path::PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What serde said.
-        msg: String,
-    },
-    /// A plan file parses but its content is inconsistent.
-    #[error("{path}: {msg}")]
-    Invalid {
-        /// The file.
-        path: std::path::PathBuf,
-        /// What is wrong, naming the wire and step.
-        msg: String,
-    },
-    /// The plan could not be written.
-    #[error(transparent)]
-    Output(#[from] crate::output::OutputError),
 }
 
 /// Per-wire context shared by the pieces of one path.

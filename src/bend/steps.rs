@@ -11,10 +11,9 @@
 //! * both ways: |φ_k| > 90° becomes φ_k ∓ 180° with −θ_k, and then Z = −n_k (else Z = n_k);
 //! * feeds: the straights between tangent points, |C_{k+1} − C_k| − R·tan(θ_k/2) − R·tan(θ_{k+1}/2).
 
-use crate::bend::discretize::any_perpendicular;
 use crate::bend::frame::{normalize_deg, setback};
 use crate::bend::plan::Step;
-use crate::geom::{angle_between, Point3, Vec3};
+use crate::geom::{angle_between, any_perpendicular, Point3, Vec3};
 
 /// How rolls are chosen.
 #[derive(Debug, Clone, Copy)]

@@ -2,7 +2,7 @@
 //! in its own file and re-exported here: bounding boxes ([`Aabb`]), measurements
 //! ([`polyline_length`], [`angle_between`], …), heap entries ([`PairCandidate`], [`MinDist`]),
 //! union-find ([`UnionFind`]), the point-merging spatial hash ([`PointGrid`]), the best-fit
-//! plane ([`best_fit_plane`]), angle normalisation ([`normalize_deg`]) and rounding
+//! plane ([`best_fit_plane`]), a perpendicular ([`any_perpendicular`]), angle normalisation ([`normalize_deg`]) and rounding
 //! ([`round_to`], [`round_decimals`]).
 //!
 //! All library geometry is `f64` nalgebra. Model coordinates are whatever the input file uses;
@@ -24,6 +24,7 @@ mod aabb;
 mod angle;
 mod heap;
 mod measure;
+mod perpendicular;
 mod plane;
 mod point_grid;
 mod round;
@@ -33,6 +34,7 @@ pub use aabb::Aabb;
 pub use angle::normalize_deg;
 pub use heap::{MinDist, PairCandidate};
 pub use measure::{angle_between, is_finite, point_segment_distance, polyline_length};
+pub use perpendicular::any_perpendicular;
 pub use plane::{best_fit_plane, centroid_scatter, PlaneFit};
 pub use point_grid::PointGrid;
 pub use round::{round_decimals, round_to};
