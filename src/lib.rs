@@ -28,6 +28,7 @@ pub mod network;
 pub mod output;
 pub mod paths;
 pub mod progress;
+pub mod raster;
 pub mod sheet;
 
 pub use bend::BendPlan;

@@ -6,7 +6,7 @@
 //! `M_i = sign(h_i) log10 |h_i|`; Eq. 13: `D(A, B) = Σ_i |1/M_i^A − 1/M_i^B|` over the
 //! invariants that are non-zero in both images (the `I1` match of OpenCV's `matchShapes`).
 
-use super::raster::Image;
+use crate::raster::Image;
 
 /// The seven Hu invariants of a binary image (all zero for an empty image).
 pub fn hu_moments(img: &Image) -> [f64; 7] {

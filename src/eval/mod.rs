@@ -15,7 +15,8 @@
 //! without overlap) is reported too.
 
 pub mod hu;
-pub mod raster;
+/// The rasteriser moved below `methods` and `eval` to [`crate::raster`]; re-exported here.
+pub use crate::raster;
 
 use crate::geom::Point3;
 use crate::mesh::Mesh;

@@ -32,8 +32,8 @@
 use super::energy::outline::Outline;
 use super::energy::{flatness, nearest, Target};
 use super::optim::{decay, Adam};
-use crate::eval::raster::View;
 use crate::geom::{Point3, Vec3};
+use crate::raster::View;
 
 /// Options of the refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]

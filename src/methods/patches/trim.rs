@@ -14,9 +14,9 @@
 //! curves are counted as the output network has them, after chains through degree-2 nodes
 //! are joined into one curve ([`joined_count`]); otherwise as template curves.
 
-use crate::eval::raster::{self, Frame, Image, View};
 use crate::geom::Point3;
 use crate::network::UnionFind;
+use crate::raster::{self, Frame, Image, View};
 
 /// Options of the trimming.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -21,9 +21,9 @@
 
 use super::silhouette::{boundary, Silhouettes, RES};
 use super::Target;
-use crate::eval::raster::{self, View};
 use crate::geom::{Point3, Vec3};
 use crate::methods::patches::coons::bernstein;
+use crate::raster::{self, View};
 
 /// Pixels per side of the outline images rendered from the model's triangles.
 pub const MESH_RES: usize = 128;

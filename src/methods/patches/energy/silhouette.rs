@@ -14,9 +14,9 @@
 //! projection (5 % margin).
 
 use super::Target;
-use crate::eval::raster::{Frame, View};
 use crate::geom::Point3;
 use crate::methods::patches::coons::{Surface, SurfaceGrad};
+use crate::raster::{Frame, View};
 
 /// Image resolution (pixels per side).
 pub const RES: usize = 64;
