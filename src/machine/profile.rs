@@ -563,6 +563,16 @@ impl Profile {
 
     /// Check every range and cross-constraint; the error is (key, value, rule).
     pub fn validate(&self) -> Result<(), (String, String, String)> {
+        self.check_machine()?;
+        self.check_wire()?;
+        self.check_bending()?;
+        self.check_axes()?;
+        self.check_dialect()?;
+        self.check_serial()
+    }
+
+    /// The format version and `[machine]`: the name.
+    fn check_machine(&self) -> Result<(), (String, String, String)> {
         if self.version != PROFILE_VERSION {
             return Err((
                 "version".into(),
@@ -583,11 +593,21 @@ impl Profile {
                 "must be 1 to 40 characters of letters, digits, '-' or '_'".into(),
             ));
         }
+        Ok(())
+    }
+
+    /// `[wire]`: diameter, stock, grip and tail.
+    fn check_wire(&self) -> Result<(), (String, String, String)> {
         let w = &self.wire;
         positive("wire.diameter_mm", w.diameter_mm, 10.0)?;
         positive("wire.stock_length_mm", w.stock_length_mm, 100_000.0)?;
         range("wire.grip_mm", w.grip_mm, 0.0, 1000.0)?;
         range("wire.tail_mm", w.tail_mm, 0.0, 1000.0)?;
+        Ok(())
+    }
+
+    /// `[bending]`: die radius, straights, the largest bend, springback, head depth.
+    fn check_bending(&self) -> Result<(), (String, String, String)> {
         let b = &self.bending;
         positive("bending.die_radius_mm", b.die_radius_mm, 1000.0)?;
         range("bending.min_straight_mm", b.min_straight_mm, 0.0, 1000.0)?;
@@ -600,7 +620,13 @@ impl Profile {
         }
         b.springback.check("bending.springback")?;
         range("bending.head_depth_mm", b.head_depth_mm, 0.0, 10_000.0)?;
+        Ok(())
+    }
+
+    /// `[axes]`: the roll range, pin travel (enough for the largest bend after springback), speeds.
+    fn check_axes(&self) -> Result<(), (String, String, String)> {
         let a = &self.axes;
+        let b = &self.bending;
         if a.can_rotate && !a.rotate_continuous {
             let lo = a.rotate_min_deg.ok_or_else(|| {
                 (
@@ -668,7 +694,13 @@ impl Profile {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// `[dialect]`: axis letters, precision, line length, feed split, pause and templates.
+    fn check_dialect(&self) -> Result<(), (String, String, String)> {
         let d = &self.dialect;
+        let a = &self.axes;
         let fw = d.firmware;
         let feed = axis_letter("dialect.feed_axis", &d.feed_axis, fw)?;
         let bend = axis_letter("dialect.bend_axis", &d.bend_axis, fw)?;
@@ -755,6 +787,11 @@ impl Profile {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// `[serial]`: the baud rate.
+    fn check_serial(&self) -> Result<(), (String, String, String)> {
         if self.serial.baud == 0 || self.serial.baud > 4_000_000 {
             return Err((
                 "serial.baud".into(),
