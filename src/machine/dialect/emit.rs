@@ -4,6 +4,7 @@
 
 use super::{letters, template};
 use crate::bend::plan::{Step, WirePlan};
+use crate::geom::normalize_deg;
 use crate::machine::profile::{CommentStyle, Positioning, Profile};
 use crate::machine::program::{Program, ProgramLine};
 
@@ -234,23 +235,13 @@ impl Writer<'_> {
     }
 }
 
+/// The axis an emitted move drives; the pin's return to rest has its own template.
 #[derive(Debug, Clone, Copy)]
 enum Axis {
     Feed,
     Roll,
     Pin,
     PinReturn,
-}
-
-/// Normalise degrees to (−180, 180].
-fn normalize_deg(a: f64) -> f64 {
-    let mut r = a % 360.0;
-    if r <= -180.0 {
-        r += 360.0;
-    } else if r > 180.0 {
-        r -= 360.0;
-    }
-    r
 }
 
 /// Write the program of one wire: a comment block (wire N of M, cut length, profile, number of
@@ -272,7 +263,7 @@ pub fn emit(
         roll_pos: 0.0,
         pin_pos: 0.0,
     };
-    let bends = wire.steps.iter().filter(|s| s.bend_deg != 0.0).count();
+    let bends = wire.bend_count();
     // 1. The comment block.
     w.comment_block(wire, wire_count, bends)?;
     // 2. The header.

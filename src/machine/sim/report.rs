@@ -3,17 +3,7 @@
 
 use super::compare::Comparison;
 use super::simulate::SimReport;
-
-/// Round to `decimals` places (stable JSON).
-fn round(v: f64, decimals: i32) -> f64 {
-    let k = 10f64.powi(decimals);
-    let r = (v * k).round() / k;
-    if r == 0.0 {
-        0.0
-    } else {
-        r
-    }
-}
+use crate::geom::round_to;
 
 impl SimReport {
     /// The report as JSON with fixed precision (4 decimals for mm, 4 for degrees), with the
@@ -27,9 +17,9 @@ impl SimReport {
                 json!({
                     "index": b.index,
                     "line": b.line,
-                    "commanded_deg": round(b.commanded_deg, 4),
-                    "formed_deg": round(b.formed_deg, 4),
-                    "s_mm": round(b.s_mm, 4),
+                    "commanded_deg": round_to(b.commanded_deg, 4),
+                    "formed_deg": round_to(b.formed_deg, 4),
+                    "s_mm": round_to(b.s_mm, 4),
                 })
             })
             .collect();
@@ -40,9 +30,9 @@ impl SimReport {
                 json!({
                     "kind": c.kind,
                     "line": c.line,
-                    "s_mm": round(c.s_mm, 3),
-                    "other_s_mm": round(c.other_s_mm, 3),
-                    "distance_mm": round(c.distance_mm, 4),
+                    "s_mm": round_to(c.s_mm, 3),
+                    "other_s_mm": round_to(c.other_s_mm, 3),
+                    "distance_mm": round_to(c.distance_mm, 4),
                     "message": c.message,
                 })
             })
@@ -51,9 +41,9 @@ impl SimReport {
             "version": 1,
             "profile": self.profile,
             "lines": self.lines,
-            "developed_length_mm": round(self.developed_length_mm, 4),
-            "fed_mm": round(self.fed_mm, 4),
-            "time_s": round(self.time_s, 2),
+            "developed_length_mm": round_to(self.developed_length_mm, 4),
+            "fed_mm": round_to(self.fed_mm, 4),
+            "time_s": round_to(self.time_s, 2),
             "pauses": self.pauses,
             "ended": self.ended,
             "bends": bends,
@@ -62,13 +52,13 @@ impl SimReport {
             "formed_mm": self
                 .formed_mm
                 .iter()
-                .map(|p| [round(p[0], 4), round(p[1], 4), round(p[2], 4)])
+                .map(|p| [round_to(p[0], 4), round_to(p[1], 4), round_to(p[2], 4)])
                 .collect::<Vec<_>>(),
         });
         if let Some(c) = comparison {
             let fin = |v: f64| {
                 if v.is_finite() {
-                    json!(round(v, 4))
+                    json!(round_to(v, 4))
                 } else {
                     json!(null)
                 }
@@ -97,9 +87,9 @@ impl SimReport {
         for p in &self.formed_mm {
             s += &format!(
                 "v {:.4} {:.4} {:.4}\n",
-                round(p[0], 4),
-                round(p[1], 4),
-                round(p[2], 4)
+                round_to(p[0], 4),
+                round_to(p[1], 4),
+                round_to(p[2], 4)
             );
         }
         if self.formed_mm.len() >= 2 {
