@@ -14,10 +14,27 @@
 //! no tighter than the die, points Δs apart are at least 2Δs/π apart). Checked with a uniform
 //! grid ([`crate::machine::spatial`]).
 
-use super::simulate::Collision;
 use crate::geom::{Point3, Vec3};
 use crate::machine::spatial::{self, Grid};
 use nalgebra::Matrix3;
+use serde::Serialize;
+
+/// A collision of the formed wire.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Collision {
+    /// `machine_body` (swept behind the die face) or `self` (the wire through itself).
+    pub kind: String,
+    /// Line of the bend that swept the part (machine body), or 0.
+    pub line: usize,
+    /// Arc length of the first wire point involved, in mm.
+    pub s_mm: f64,
+    /// Arc length of the other point (self collisions), in mm.
+    pub other_s_mm: f64,
+    /// Machine body: depth behind the die face; self: centre-line distance. In mm.
+    pub distance_mm: f64,
+    /// Said in words.
+    pub message: String,
+}
 
 /// Points per bounding sphere in the body sweep.
 const CHUNK: usize = 32;

@@ -10,8 +10,8 @@ mod simulate;
 #[cfg(test)]
 mod testing;
 
+pub use collide::Collision;
 pub use compare::{compare, Comparison};
 pub use simulate::{
-    simulate_text, Collision, FormedBend, LineEffect, SimError, SimOptions, SimReport, Simulator,
-    Violation,
+    simulate_text, FormedBend, LineEffect, SimError, SimOptions, SimReport, Simulator, Violation,
 };

@@ -19,7 +19,7 @@
 //!
 //! Collisions with the machine body and of the wire with itself are [`super::collide`]'s.
 
-use super::collide::{self, Chunks, Die};
+use super::collide::{self, Chunks, Collision, Die};
 use crate::bend::limits::Springback;
 use crate::geom::{Point3, Vec3};
 use crate::machine::dialect::{MachineOp, Move, ParseError, Parser};
@@ -85,23 +85,6 @@ pub struct Violation {
     /// `feed_and_bend`, `retract`, `stock_length`, `pin_not_at_rest`.
     pub kind: String,
     /// What happened.
-    pub message: String,
-}
-
-/// A collision of the formed wire.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Collision {
-    /// `machine_body` (swept behind the die face) or `self` (the wire through itself).
-    pub kind: String,
-    /// Line of the bend that swept the part (machine body), or 0.
-    pub line: usize,
-    /// Arc length of the first wire point involved, in mm.
-    pub s_mm: f64,
-    /// Arc length of the other point (self collisions), in mm.
-    pub other_s_mm: f64,
-    /// Machine body: depth behind the die face; self: centre-line distance. In mm.
-    pub distance_mm: f64,
-    /// Said in words.
     pub message: String,
 }
 
