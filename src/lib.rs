@@ -21,6 +21,7 @@
 pub mod bend;
 pub mod eval;
 pub mod geom;
+pub mod kit;
 pub mod machine;
 pub mod mesh;
 pub mod methods;
@@ -28,6 +29,7 @@ pub mod network;
 pub mod output;
 pub mod paths;
 pub mod progress;
+pub mod raster;
 pub mod sheet;
 
 pub use bend::BendPlan;
