@@ -197,6 +197,88 @@ fn rows(n: usize, pairs: impl Iterator<Item = (usize, usize)> + Clone) -> (Vec<u
     (start, list)
 }
 
+/// The undirected edges of a triangle soup, as step 1 groups its halfedges.
+struct GroupedHalfedges {
+    /// Edges as `[min, max]`, in lexicographic order.
+    edges: Vec<[usize; 2]>,
+    /// Edge `e`'s halfedges are `edge_halfedges[edge_start[e]..edge_start[e + 1]]`.
+    edge_start: Vec<usize>,
+    /// The halfedges, grouped by edge.
+    edge_halfedges: Vec<usize>,
+    /// Per face, the edge of each of its three halfedges.
+    face_edges: Vec<[usize; 3]>,
+}
+
+/// Step 1: halfedge `3f + k` runs from `t[k]` to `t[k+1]`; a counting sort by the smaller
+/// endpoint, then a sort of each bucket by the larger one, groups each undirected edge's
+/// halfedges. Packed keys `(min << 32) | max` keep the sort on plain integers.
+fn group_halfedges(tris: &[[usize; 3]], nv: usize) -> GroupedHalfedges {
+    let nf = tris.len();
+    let from = |h: usize| tris[h / 3][h % 3];
+    let to = |h: usize| tris[h / 3][(h % 3 + 1) % 3];
+    let key: Vec<u64> = (0..3 * nf)
+        .map(|h| {
+            let (a, b) = (from(h) as u64, to(h) as u64);
+            (a.min(b) << 32) | a.max(b)
+        })
+        .collect();
+    let (bstart, mut bucket) = rows(
+        nv,
+        key.iter()
+            .enumerate()
+            .map(|(h, &k)| ((k >> 32) as usize, h)),
+    );
+    for v in 0..nv {
+        bucket[bstart[v]..bstart[v + 1]]
+            .sort_unstable_by_key(|&h| ((key[h] & 0xffff_ffff) << 32) | h as u64);
+    }
+    let mut edges: Vec<[usize; 2]> = Vec::with_capacity(3 * nf / 2 + 1);
+    let mut edge_start = vec![0usize];
+    let mut face_edges = vec![[usize::MAX; 3]; nf];
+    let mut last = u64::MAX;
+    for (i, &h) in bucket.iter().enumerate() {
+        let k = key[h];
+        if i == 0 || k != last {
+            if i > 0 {
+                edge_start.push(i);
+            }
+            edges.push([(k >> 32) as usize, (k & 0xffff_ffff) as usize]);
+            last = k;
+        }
+        face_edges[h / 3][h % 3] = edges.len() - 1;
+    }
+    edge_start.push(bucket.len());
+    if edges.is_empty() {
+        edge_start = vec![0];
+    }
+    GroupedHalfedges {
+        edges,
+        edge_start,
+        edge_halfedges: bucket,
+        face_edges,
+    }
+}
+
+/// Step 3b: vertex → (neighbour, edge) rows by counting sort; returns the row starts, the
+/// neighbours and the edges (sorted, since edges are).
+fn vertex_neighbours(edges: &[[usize; 2]], nv: usize) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    let (vv_start, ve_list) = rows(
+        nv,
+        edges
+            .iter()
+            .enumerate()
+            .flat_map(|(e, &[a, b])| [(a, e), (b, e)]),
+    );
+    let mut vv_list = vec![0usize; ve_list.len()];
+    for v in 0..nv {
+        for i in vv_start[v]..vv_start[v + 1] {
+            let [a, b] = edges[ve_list[i]];
+            vv_list[i] = a + b - v;
+        }
+    }
+    (vv_start, vv_list, ve_list)
+}
+
 impl Topology {
     /// Build the topology of `mesh`. Works on any indexed triangle mesh (a cleaned one from
     /// [`super::load`] has no repeated-index triangles, which would count as odd edges).
@@ -204,89 +286,71 @@ impl Topology {
         let tris = mesh.triangles.clone();
         let nv = mesh.vertices.len();
         let nf = tris.len();
-        let from = |h: usize| tris[h / 3][h % 3];
-        let to = |h: usize| tris[h / 3][(h % 3 + 1) % 3];
 
         // Step 1: halfedges bucketed by smaller endpoint, each bucket sorted by larger one.
-        // Packed keys `(min << 32) | max` keep the sort on plain integers.
-        let key: Vec<u64> = (0..3 * nf)
-            .map(|h| {
-                let (a, b) = (from(h) as u64, to(h) as u64);
-                (a.min(b) << 32) | a.max(b)
-            })
-            .collect();
-        let (bstart, mut bucket) = rows(
-            nv,
-            key.iter()
-                .enumerate()
-                .map(|(h, &k)| ((k >> 32) as usize, h)),
-        );
-        for v in 0..nv {
-            bucket[bstart[v]..bstart[v + 1]]
-                .sort_unstable_by_key(|&h| ((key[h] & 0xffff_ffff) << 32) | h as u64);
-        }
-        let mut edges: Vec<[usize; 2]> = Vec::with_capacity(3 * nf / 2 + 1);
-        let mut edge_start = vec![0usize];
-        let mut face_edges = vec![[usize::MAX; 3]; nf];
-        let mut last = u64::MAX;
-        for (i, &h) in bucket.iter().enumerate() {
-            let k = key[h];
-            if i == 0 || k != last {
-                if i > 0 {
-                    edge_start.push(i);
-                }
-                edges.push([(k >> 32) as usize, (k & 0xffff_ffff) as usize]);
-                last = k;
-            }
-            face_edges[h / 3][h % 3] = edges.len() - 1;
-        }
-        edge_start.push(bucket.len());
-        if edges.is_empty() {
-            edge_start = vec![0];
-        }
-        let edge_halfedges = bucket;
-        let edge_face_list: Vec<usize> = edge_halfedges.iter().map(|h| h / 3).collect();
-        let ne = edges.len();
-
-        // Step 2: classify edges.
-        let mut boundary_edges = Vec::new();
-        let mut nonmanifold_edges = Vec::new();
-        let mut inconsistent_edges = Vec::new();
-        for e in 0..ne {
-            let hs = &edge_halfedges[edge_start[e]..edge_start[e + 1]];
-            match hs.len() {
-                1 => boundary_edges.push(e),
-                2 => {
-                    if from(hs[0]) == from(hs[1]) {
-                        inconsistent_edges.push(e);
-                    }
-                }
-                _ => nonmanifold_edges.push(e),
-            }
-        }
+        let grouped = group_halfedges(&tris, nv);
+        let edge_face_list: Vec<usize> = grouped.edge_halfedges.iter().map(|h| h / 3).collect();
 
         // Step 3: vertex → faces, vertex → neighbours (sorted, since edges are) and edges.
         let (vf_start, vf_list) = rows(nv, (0..3 * nf).map(|h| (tris[h / 3][h % 3], h / 3)));
-        let (vv_start, vv_pairs) = rows(
-            nv,
-            edges
-                .iter()
-                .enumerate()
-                .flat_map(|(e, &[a, b])| [(a, e), (b, e)]),
-        );
-        let ve_list = vv_pairs;
-        let mut vv_list = vec![0usize; ve_list.len()];
-        for v in 0..nv {
-            for i in vv_start[v]..vv_start[v + 1] {
-                let [a, b] = edges[ve_list[i]];
-                vv_list[i] = a + b - v;
+        let (vv_start, vv_list, ve_list) = vertex_neighbours(&grouped.edges, nv);
+
+        let mut topo = Topology {
+            edges: grouped.edges,
+            face_edges: grouped.face_edges,
+            boundary_edges: Vec::new(),
+            nonmanifold_edges: Vec::new(),
+            inconsistent_edges: Vec::new(),
+            nonmanifold_vertices: Vec::new(),
+            boundary_loops: Vec::new(),
+            components: Vec::new(),
+            face_component: Vec::new(),
+            parts: Vec::new(),
+            boundary_curves: 0,
+            edge_start: grouped.edge_start,
+            edge_halfedges: grouped.edge_halfedges,
+            edge_face_list,
+            vf_start,
+            vf_list,
+            vv_start,
+            vv_list,
+            ve_list,
+            tris,
+        };
+        topo.classify_edges();
+        let comp_faces = topo.find_components();
+        let comp_vertices = topo.count_fans(comp_faces.len());
+        topo.boundary_loops = topo.find_boundary_loops();
+        topo.components = topo.summarise(mesh, comp_faces, comp_vertices);
+        topo.parts = topo.join_at_vertices();
+        topo.boundary_curves = topo.count_boundary_curves();
+        topo
+    }
+
+    /// Step 2: an edge with one face is a boundary edge, with more than two a non-manifold
+    /// edge; an edge with two faces whose halfedges run the same way is inconsistent.
+    fn classify_edges(&mut self) {
+        for e in 0..self.edges.len() {
+            let hs = &self.edge_halfedges[self.edge_start[e]..self.edge_start[e + 1]];
+            match hs.len() {
+                1 => self.boundary_edges.push(e),
+                2 => {
+                    if self.he_from(hs[0]) == self.he_from(hs[1]) {
+                        self.inconsistent_edges.push(e);
+                    }
+                }
+                _ => self.nonmanifold_edges.push(e),
             }
         }
+    }
 
-        // Step 4: components of faces joined by shared edges, numbered by smallest face.
+    /// Step 4: components of faces joined by shared edges, numbered by smallest face; sets
+    /// `face_component` and returns the faces of every component.
+    fn find_components(&mut self) -> Vec<Vec<usize>> {
+        let nf = self.tris.len();
         let mut dsu = Dsu::new(nf);
-        for e in 0..ne {
-            let fs = &edge_face_list[edge_start[e]..edge_start[e + 1]];
+        for e in 0..self.edges.len() {
+            let fs = self.edge_faces(e);
             for &g in &fs[1..] {
                 dsu.union(fs[0], g);
             }
@@ -303,16 +367,21 @@ impl Topology {
             *comp = root_comp[r];
             comp_faces[root_comp[r]].push(f);
         }
-        let nc = comp_faces.len();
+        self.face_component = face_component;
+        comp_faces
+    }
 
-        // Step 5: fans at each vertex; a local union-find over the vertex's edges.
+    /// Step 5: fans at each vertex, by a local union-find over the vertex's edges; sets
+    /// `nonmanifold_vertices` (more than one fan) and returns every one of the `nc`
+    /// components' vertex count, each fan counted as its own vertex.
+    fn count_fans(&mut self, nc: usize) -> Vec<usize> {
+        let tris = &self.tris;
         let mut comp_vertices = vec![0usize; nc];
-        let mut nonmanifold_vertices = Vec::new();
         let mut local = Dsu::new(0);
         let mut seen: Vec<bool> = Vec::new();
-        for v in 0..nv {
-            let nbrs = &vv_list[vv_start[v]..vv_start[v + 1]];
-            let faces = &vf_list[vf_start[v]..vf_start[v + 1]];
+        for v in 0..self.vf_start.len() - 1 {
+            let nbrs = &self.vv_list[self.vv_start[v]..self.vv_start[v + 1]];
+            let faces = &self.vf_list[self.vf_start[v]..self.vf_start[v + 1]];
             if faces.is_empty() {
                 continue;
             }
@@ -337,41 +406,14 @@ impl Topology {
                 if !seen[r] {
                     seen[r] = true;
                     fans += 1;
-                    comp_vertices[face_component[f]] += 1;
+                    comp_vertices[self.face_component[f]] += 1;
                 }
             }
             if fans > 1 {
-                nonmanifold_vertices.push(v);
+                self.nonmanifold_vertices.push(v);
             }
         }
-
-        let mut topo = Topology {
-            edges,
-            face_edges,
-            boundary_edges,
-            nonmanifold_edges,
-            inconsistent_edges,
-            nonmanifold_vertices,
-            boundary_loops: Vec::new(),
-            components: Vec::new(),
-            face_component,
-            parts: Vec::new(),
-            boundary_curves: 0,
-            edge_start,
-            edge_halfedges,
-            edge_face_list,
-            vf_start,
-            vf_list,
-            vv_start,
-            vv_list,
-            ve_list,
-            tris,
-        };
-        topo.boundary_loops = topo.find_boundary_loops();
-        topo.components = topo.summarise(mesh, comp_faces, comp_vertices);
-        topo.parts = topo.join_at_vertices();
-        topo.boundary_curves = topo.count_boundary_curves();
-        topo
+        comp_vertices
     }
 
     /// Step 8a: components joined through the vertices they share.
