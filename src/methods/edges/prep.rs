@@ -33,10 +33,43 @@ pub struct RepairReport {
 /// Repair `mesh` (see the module docs); `name` names the input in errors.
 pub fn repair(mesh: &Mesh, name: &str) -> Result<(Mesh, RepairReport), EdgesError> {
     let mut rep = RepairReport::default();
+    // Step 1: degenerate and duplicate triangles.
+    let mut tris = drop_degenerate(mesh, name, &mut rep)?;
+    drop_duplicates(&mut tris, &mut rep);
+    if tris.is_empty() {
+        return Err(EdgesError::Empty { name: name.into() });
+    }
+    let mut out = Mesh {
+        vertices: mesh.vertices.clone(),
+        triangles: tris,
+    };
+    // Step 2: non-manifold edges are refused.
+    let topo = EdgeTopo::new(&out).map_err(|e| EdgesError::NonManifoldEdge {
+        name: name.into(),
+        a: e.edge[0],
+        b: e.edge[1],
+        triangles: e.triangles,
+    })?;
+    // Step 3: consistent orientation per component.
+    orient(&mut out, &topo, name, &mut rep)?;
+    // Step 4: split pinch vertices.
+    split_pinches(&mut out, mesh.vertices.len(), &mut rep);
+    // Step 5: compact.
+    compact(&mut out, &mut rep);
+    Ok((out, rep))
+}
+
+/// Step 1a: the triangles of `mesh` without a repeated vertex, a non-finite corner or (near)
+/// zero area (area below `1e-14` of the squared bounding-box diagonal); an index out of
+/// range is an error.
+fn drop_degenerate(
+    mesh: &Mesh,
+    name: &str,
+    rep: &mut RepairReport,
+) -> Result<Vec<[usize; 3]>, EdgesError> {
     let nv = mesh.vertices.len();
     let diag = mesh.bbox().map_or(0.0, |b| b.diagonal());
     let min_area2 = (1e-14 * diag * diag).max(f64::MIN_POSITIVE);
-    // Step 1: degenerate and duplicate triangles.
     let mut tris: Vec<[usize; 3]> = Vec::with_capacity(mesh.triangles.len());
     for tri in &mesh.triangles {
         if tri.iter().any(|&v| v >= nv) {
@@ -55,6 +88,11 @@ pub fn repair(mesh: &Mesh, name: &str) -> Result<(Mesh, RepairReport), EdgesErro
         }
         tris.push(*tri);
     }
+    Ok(tris)
+}
+
+/// Step 1b: drop exact duplicates (the same three vertices in any order), keeping the first.
+fn drop_duplicates(tris: &mut Vec<[usize; 3]>, rep: &mut RepairReport) {
     let mut keyed: Vec<([usize; 3], usize)> = tris
         .iter()
         .enumerate()
@@ -77,21 +115,16 @@ pub fn repair(mesh: &Mesh, name: &str) -> Result<(Mesh, RepairReport), EdgesErro
         k += 1;
         keep[k - 1]
     });
-    if tris.is_empty() {
-        return Err(EdgesError::Empty { name: name.into() });
-    }
-    let mut out = Mesh {
-        vertices: mesh.vertices.clone(),
-        triangles: tris,
-    };
-    // Step 2: non-manifold edges are refused.
-    let topo = EdgeTopo::new(&out).map_err(|e| EdgesError::NonManifoldEdge {
-        name: name.into(),
-        a: e.edge[0],
-        b: e.edge[1],
-        triangles: e.triangles,
-    })?;
-    // Step 3: consistent orientation per component (BFS over edge neighbours).
+}
+
+/// Step 3: consistent orientation per component (breadth-first over edge neighbours, each
+/// component keeping its first triangle's winding); a non-orientable component is an error.
+fn orient(
+    out: &mut Mesh,
+    topo: &EdgeTopo,
+    name: &str,
+    rep: &mut RepairReport,
+) -> Result<(), EdgesError> {
     let nt = out.triangles.len();
     let mut state = vec![0u8; nt]; // 0 unvisited, 1 kept, 2 flipped
     let same_dir = |t: &[usize; 3], a: usize, b: usize| -> bool {
@@ -136,8 +169,15 @@ pub fn repair(mesh: &Mesh, name: &str) -> Result<(Mesh, RepairReport), EdgesErro
             rep.flipped += 1;
         }
     }
-    // Step 4: split pinch vertices: union the triangles around each vertex across its edges.
-    let topo = EdgeTopo::new(&out).expect("orientation keeps edges manifold");
+    Ok(())
+}
+
+/// Step 4: split pinch vertices (of the first `nv`): every extra fan of triangles around a
+/// vertex, joined through edges incident to it, gets its own copy of the vertex.
+fn split_pinches(out: &mut Mesh, nv: usize, rep: &mut RepairReport) {
+    let nt = out.triangles.len();
+    // Union the triangles around each vertex across its edges.
+    let topo = EdgeTopo::new(out).expect("orientation keeps edges manifold");
     let mut fan = UnionFind::new(nt);
     for e in 0..topo.edges.len() {
         let [t0, t1] = topo.edge_tris[e];
@@ -184,7 +224,10 @@ pub fn repair(mesh: &Mesh, name: &str) -> Result<(Mesh, RepairReport), EdgesErro
         }
     }
     out.vertices = new_vertices;
-    // Step 5: compact.
+}
+
+/// Step 5: drop unreferenced vertices, numbering the rest in order of first use.
+fn compact(out: &mut Mesh, rep: &mut RepairReport) {
     let mut map = vec![usize::MAX; out.vertices.len()];
     let mut verts = Vec::new();
     for t in out.triangles.iter_mut() {
@@ -198,7 +241,6 @@ pub fn repair(mesh: &Mesh, name: &str) -> Result<(Mesh, RepairReport), EdgesErro
     }
     rep.unreferenced = out.vertices.len() - verts.len();
     out.vertices = verts;
-    Ok((out, rep))
 }
 
 fn oriented(t: &[usize; 3], state: u8) -> [usize; 3] {
