@@ -262,38 +262,11 @@ pub fn generate(
         input_triangles: mesh.triangles.len(),
         ..Default::default()
     };
-    let mut clock = Instant::now();
-    let mut lap = |stats: &mut EdgesStats, name: &'static str| {
-        stats.times.push((name, clock.elapsed().as_secs_f64()));
-        clock = Instant::now();
+    let mut watch = Stopwatch {
+        clock: Instant::now(),
     };
     // Step 1: repair, decimate, remesh.
-    let (clean, rep) = prep::repair(mesh, &opts.model_name)?;
-    stats.repair = rep;
-    stats.diagonal = clean.bbox().map_or(0.0, |b| b.diagonal());
-    let index = SurfaceIndex::with_features(&clean, opts.feature_angle_deg);
-    lap(&mut stats, "repair");
-    let mut work = clean.clone();
-    stats.decimated_triangles = work.triangles.len();
-    if opts.remesh {
-        if work.triangles.len() > opts.triangles * 3 / 2 {
-            work = decimate(&work, opts.triangles, progress);
-            stats.decimated_triangles = work.triangles.len();
-            lap(&mut stats, "decimate");
-        }
-        let ro = RemeshOptions {
-            target_triangles: opts.triangles,
-            iterations: opts.remesh_iterations,
-            feature_angle_deg: opts.feature_angle_deg,
-        };
-        work = remesh::remesh(&work, &clean, &index, &ro, progress);
-        work = prep::repair(&work, &opts.model_name)?.0;
-        let (dmax, dmean) = remesh::distance_to(&work, &index);
-        stats.distance_max = dmax;
-        stats.distance_mean = dmean;
-        lap(&mut stats, "remesh");
-    }
-    stats.remeshed_triangles = work.triangles.len();
+    let (index, work) = prepare_surface(mesh, opts, progress, &mut stats, &mut watch)?;
     let topo = topo::EdgeTopo::new(&work).map_err(|e| EdgesError::NonManifoldEdge {
         name: opts.model_name.clone(),
         a: e.edge[0],
@@ -310,31 +283,113 @@ pub fn generate(
         cp.count(CriticalKind::Minimum),
         cp.count(CriticalKind::Saddle),
     ];
-    lap(&mut stats, "critical");
+    watch.lap(&mut stats, "critical");
     // Step 7 (needed by 3): user edges.
-    let user = if opts.keep_edges.is_empty() {
-        vec![false; topo.edges.len()]
-    } else {
-        let mean_edge = topo
-            .edges
-            .iter()
-            .map(|&[a, b]| (work.vertices[a as usize] - work.vertices[b as usize]).norm())
-            .sum::<f64>()
-            / topo.edges.len().max(1) as f64;
-        let tol = (2.0 * mean_edge).max(0.01 * stats.diagonal);
-        keep::snap_keep_edges(&work, &topo, &opts.keep_edges, tol, &opts.keep_edges_name)?
-    };
+    let user = user_edges(&work, &topo, opts, stats.diagonal)?;
     stats.user_edges = user.iter().filter(|&&u| u).count();
     // Step 3: region merging.
     let regions = merge::merge_regions(&work, &topo, &crit, &user, opts.regions, progress);
     stats.regions = regions.count;
     stats.refused = regions.refused;
-    lap(&mut stats, "merge");
+    watch.lap(&mut stats, "merge");
     // Step 4: segments -> network.
     let segs = segments::segments(&topo, &regions.retained, &crit);
+    let mut net = segments_network(&segs, &work);
+    watch.lap(&mut stats, "segments");
+    // Step 6: smoothing with the nodes fixed.
+    if opts.smooth_iterations > 0 {
+        smooth_curves(&mut net, opts, &index, &mut stats);
+        watch.lap(&mut stats, "smooth");
+    }
+    // Step 5: composition counts.
+    stats.segments = net.curves.len();
+    stats.nodes = net.nodes.len();
+    stats.wires_euler = net.euler_bounds().iter().sum();
+    write_meta(&mut net.meta, &stats, opts);
+    Ok(EdgesResult {
+        network: net,
+        stats,
+    })
+}
+
+/// Wall-clock time of each stage, into [`EdgesStats::times`].
+struct Stopwatch {
+    clock: Instant,
+}
+
+impl Stopwatch {
+    /// Record the time since the last lap as stage `name`.
+    fn lap(&mut self, stats: &mut EdgesStats, name: &'static str) {
+        stats.times.push((name, self.clock.elapsed().as_secs_f64()));
+        self.clock = Instant::now();
+    }
+}
+
+/// Step 1: repair, then (with `remesh`) decimate and remesh onto the repaired input. Returns
+/// the repaired input's surface index and the working mesh.
+fn prepare_surface(
+    mesh: &Mesh,
+    opts: &EdgesOptions,
+    progress: &dyn Progress,
+    stats: &mut EdgesStats,
+    watch: &mut Stopwatch,
+) -> Result<(SurfaceIndex, Mesh), EdgesError> {
+    let (clean, rep) = prep::repair(mesh, &opts.model_name)?;
+    stats.repair = rep;
+    stats.diagonal = clean.bbox().map_or(0.0, |b| b.diagonal());
+    let index = SurfaceIndex::with_features(&clean, opts.feature_angle_deg);
+    watch.lap(stats, "repair");
+    let mut work = clean.clone();
+    stats.decimated_triangles = work.triangles.len();
+    if opts.remesh {
+        if work.triangles.len() > opts.triangles * 3 / 2 {
+            work = decimate(&work, opts.triangles, progress);
+            stats.decimated_triangles = work.triangles.len();
+            watch.lap(stats, "decimate");
+        }
+        let ro = RemeshOptions {
+            target_triangles: opts.triangles,
+            iterations: opts.remesh_iterations,
+            feature_angle_deg: opts.feature_angle_deg,
+        };
+        work = remesh::remesh(&work, &clean, &index, &ro, progress);
+        work = prep::repair(&work, &opts.model_name)?.0;
+        let (dmax, dmean) = remesh::distance_to(&work, &index);
+        stats.distance_max = dmax;
+        stats.distance_mean = dmean;
+        watch.lap(stats, "remesh");
+    }
+    stats.remeshed_triangles = work.triangles.len();
+    Ok((index, work))
+}
+
+/// Step 7: the user's keep-edges snapped onto `work`'s edges, within twice the mean edge
+/// length (at least 1% of the model's `diagonal`); a flag per edge.
+fn user_edges(
+    work: &Mesh,
+    topo: &topo::EdgeTopo,
+    opts: &EdgesOptions,
+    diagonal: f64,
+) -> Result<Vec<bool>, EdgesError> {
+    if opts.keep_edges.is_empty() {
+        return Ok(vec![false; topo.edges.len()]);
+    }
+    let mean_edge = topo
+        .edges
+        .iter()
+        .map(|&[a, b]| (work.vertices[a as usize] - work.vertices[b as usize]).norm())
+        .sum::<f64>()
+        / topo.edges.len().max(1) as f64;
+    let tol = (2.0 * mean_edge).max(0.01 * diagonal);
+    keep::snap_keep_edges(work, topo, &opts.keep_edges, tol, &opts.keep_edges_name)
+}
+
+/// Step 4: the network of the edge segments: a node at each segment end (in order of first
+/// use), a curve per segment.
+fn segments_network(segs: &[segments::Segment], work: &Mesh) -> WireNetwork {
     let mut node_of = vec![usize::MAX; work.vertices.len()];
     let mut net = WireNetwork::new();
-    for s in &segs {
+    for s in segs {
         let ends = [s.vertices[0], *s.vertices.last().unwrap_or(&s.vertices[0])];
         let [a, b] = ends.map(|v| {
             if node_of[v] == usize::MAX {
@@ -349,40 +404,49 @@ pub fn generate(
             points: s.vertices.iter().map(|&v| work.vertices[v]).collect(),
         });
     }
-    lap(&mut stats, "segments");
-    // Step 6: smoothing with the nodes fixed.
-    if opts.smooth_iterations > 0 {
-        let params = smooth::SmoothParams {
-            alpha: opts.alpha,
-            tolerance: opts.smooth_tolerance,
-            iterations: opts.smooth_iterations,
-        };
-        for c in &mut net.curves {
-            let m = c.points.len();
-            if m < 3 {
-                continue;
-            }
-            let mut fixed = vec![false; m];
-            fixed[0] = true;
-            fixed[m - 1] = true;
-            let (mut pts, _) = smooth::smooth_polyline(&c.points, &fixed, &params);
-            if opts.project_smoothed {
-                for p in pts.iter_mut().take(m - 1).skip(1) {
-                    *p = index.closest(p).0;
-                }
-            }
-            for p in &pts {
-                stats.smoothed_distance_max = stats.smoothed_distance_max.max(index.closest(p).1);
-            }
-            c.points = pts;
+    net
+}
+
+/// Step 6: smooth every curve with its end nodes fixed, optionally projecting the inner
+/// points back onto the input; records the largest distance from the input.
+fn smooth_curves(
+    net: &mut WireNetwork,
+    opts: &EdgesOptions,
+    index: &SurfaceIndex,
+    stats: &mut EdgesStats,
+) {
+    let params = smooth::SmoothParams {
+        alpha: opts.alpha,
+        tolerance: opts.smooth_tolerance,
+        iterations: opts.smooth_iterations,
+    };
+    for c in &mut net.curves {
+        let m = c.points.len();
+        if m < 3 {
+            continue;
         }
-        lap(&mut stats, "smooth");
+        let mut fixed = vec![false; m];
+        fixed[0] = true;
+        fixed[m - 1] = true;
+        let (mut pts, _) = smooth::smooth_polyline(&c.points, &fixed, &params);
+        if opts.project_smoothed {
+            for p in pts.iter_mut().take(m - 1).skip(1) {
+                *p = index.closest(p).0;
+            }
+        }
+        for p in &pts {
+            stats.smoothed_distance_max = stats.smoothed_distance_max.max(index.closest(p).1);
+        }
+        c.points = pts;
     }
-    // Step 5: composition counts.
-    stats.segments = net.curves.len();
-    stats.nodes = net.nodes.len();
-    stats.wires_euler = net.euler_bounds().iter().sum();
-    let m = &mut net.meta;
+}
+
+/// The network's metadata: method, counts and options.
+fn write_meta(
+    m: &mut serde_json::Map<String, serde_json::Value>,
+    stats: &EdgesStats,
+    opts: &EdgesOptions,
+) {
     m.insert("method".into(), json!("edges"));
     m.insert("input_triangles".into(), json!(stats.input_triangles));
     m.insert("remeshed_triangles".into(), json!(stats.remeshed_triangles));
@@ -403,8 +467,4 @@ pub fn generate(
             "user_edges": stats.user_edges,
         }),
     );
-    Ok(EdgesResult {
-        network: net,
-        stats,
-    })
 }
