@@ -106,8 +106,29 @@ pub fn edge_dijkstra(mesh: &Mesh, topo: &EdgeTopo, src: &[usize]) -> Vec<f64> {
 /// Find the critical points (see the module docs); `persistence` is a fraction of each
 /// component's function range.
 pub fn critical_points(mesh: &Mesh, topo: &EdgeTopo, persistence: f64) -> CriticalPoints {
-    let nv = mesh.vertices.len();
     // Step 1: per component, the vertex farthest from its lowest-numbered vertex.
+    let roots = far_roots(mesh, topo);
+    // Step 2: the function.
+    let f = edge_dijkstra(mesh, topo, &roots);
+    // Step 3: classify by sign changes around the link.
+    let ring_kind = classify(mesh, topo, &f);
+    let raw_count = ring_kind.iter().filter(|k| k.is_some()).count();
+    // Step 4: superlevel sweep pairing maxima with saddles.
+    let pairs = pair_maxima(topo, &f);
+    // Step 5: keep the minima at the roots and the points above the persistence threshold.
+    let points = persistent_points(topo, &f, &roots, &ring_kind, &pairs, persistence);
+    CriticalPoints {
+        f,
+        roots,
+        points,
+        raw_count,
+    }
+}
+
+/// Step 1: per component, the vertex farthest (along edges) from its lowest-numbered vertex
+/// with an edge.
+fn far_roots(mesh: &Mesh, topo: &EdgeTopo) -> Vec<usize> {
+    let nv = mesh.vertices.len();
     let mut first = vec![usize::MAX; topo.components];
     for v in 0..nv {
         let c = topo.vertex_component[v] as usize;
@@ -128,15 +149,19 @@ pub fn critical_points(mesh: &Mesh, topo: &EdgeTopo, persistence: f64) -> Critic
             roots_by_comp[c] = v;
         }
     }
-    let roots: Vec<usize> = roots_by_comp
+    roots_by_comp
         .iter()
         .copied()
         .filter(|&v| v != usize::MAX)
-        .collect();
-    // Step 2: the function.
-    let f = edge_dijkstra(mesh, topo, &roots);
+        .collect()
+}
+
+/// Step 3: every vertex's kind from its link under `f` (ties broken by index): no higher
+/// neighbour is a maximum, no lower one a minimum, at least four sign changes around the
+/// link (two on the boundary) a saddle.
+fn classify(mesh: &Mesh, topo: &EdgeTopo, f: &[f64]) -> Vec<Option<CriticalKind>> {
+    let nv = mesh.vertices.len();
     let higher = |u: usize, v: usize| (f[u], u) > (f[v], v);
-    // Step 3: classify by sign changes around the link.
     let mut ring_kind: Vec<Option<CriticalKind>> = vec![None; nv];
     for v in 0..nv {
         let edges = topo.vertex_edges(v);
@@ -165,16 +190,34 @@ pub fn critical_points(mesh: &Mesh, topo: &EdgeTopo, persistence: f64) -> Critic
             None
         };
     }
-    let raw_count = ring_kind.iter().filter(|k| k.is_some()).count();
-    // Step 4: superlevel sweep pairing maxima with saddles.
+    ring_kind
+}
+
+/// The pairing of step 4, per vertex.
+struct Pairs {
+    /// Maxima: persistence of their pair (−∞ when unpaired).
+    pair_pers: Vec<f64>,
+    /// Saddles: best persistence paired there.
+    saddle_best: Vec<f64>,
+    /// Saddles: true when some maximum was paired there.
+    paired_saddle: Vec<bool>,
+}
+
+/// Step 4: superlevel sweep pairing maxima with saddles: vertices from the highest down,
+/// joining the components of their higher neighbours (union-find); where components meet,
+/// the one with the highest maximum survives and the others' maxima pair with the vertex.
+fn pair_maxima(topo: &EdgeTopo, f: &[f64]) -> Pairs {
+    let nv = f.len();
     let mut order: Vec<usize> = (0..nv).filter(|&v| f[v].is_finite()).collect();
     order.sort_unstable_by(|&a, &b| (f[b], b).partial_cmp(&(f[a], a)).unwrap_or(Ordering::Equal));
     let mut parent: Vec<u32> = (0..nv as u32).collect();
     let mut comp_max = vec![usize::MAX; nv]; // at a root: the component's highest vertex
     let mut done = vec![false; nv];
-    let mut pair_pers = vec![f64::NEG_INFINITY; nv]; // maxima: persistence of their pair
-    let mut saddle_best = vec![f64::NEG_INFINITY; nv]; // saddles: best persistence paired there
-    let mut paired_saddle = vec![false; nv];
+    let mut pairs = Pairs {
+        pair_pers: vec![f64::NEG_INFINITY; nv],
+        saddle_best: vec![f64::NEG_INFINITY; nv],
+        paired_saddle: vec![false; nv],
+    };
     fn find(p: &mut [u32], mut x: usize) -> usize {
         while p[x] as usize != x {
             p[x] = p[p[x] as usize];
@@ -210,13 +253,32 @@ pub fn critical_points(mesh: &Mesh, topo: &EdgeTopo, persistence: f64) -> Critic
         for &r in &roots_here[1..] {
             let m = comp_max[r];
             let p = f[m] - f[v];
-            pair_pers[m] = p;
-            saddle_best[v] = saddle_best[v].max(p);
-            paired_saddle[v] = true;
+            pairs.pair_pers[m] = p;
+            pairs.saddle_best[v] = pairs.saddle_best[v].max(p);
+            pairs.paired_saddle[v] = true;
             parent[r] = keep as u32;
         }
         parent[v] = keep as u32;
     }
+    pairs
+}
+
+/// Step 5: the critical points kept: minima at the roots, maxima and saddles unpaired or
+/// paired with persistence at least `persistence` times their component's range of `f`.
+fn persistent_points(
+    topo: &EdgeTopo,
+    f: &[f64],
+    roots: &[usize],
+    ring_kind: &[Option<CriticalKind>],
+    pairs: &Pairs,
+    persistence: f64,
+) -> Vec<CriticalPoint> {
+    let nv = f.len();
+    let Pairs {
+        pair_pers,
+        saddle_best,
+        paired_saddle,
+    } = pairs;
     // Per-component range for the threshold.
     let mut range = vec![0.0f64; topo.components];
     for v in 0..nv {
@@ -250,12 +312,7 @@ pub fn critical_points(mesh: &Mesh, topo: &EdgeTopo, persistence: f64) -> Critic
             });
         }
     }
-    CriticalPoints {
-        f,
-        roots,
-        points,
-        raw_count,
-    }
+    points
 }
 
 #[cfg(test)]
