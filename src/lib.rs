@@ -20,7 +20,7 @@
 //!
 //! # The stages, one call each
 //!
-//! Load a mesh ([`mesh::load`] reads a file; [`mesh::load_bytes`] reads bytes):
+//! Load a mesh ([`mesh::load()`] reads a file; [`mesh::load_bytes`] reads bytes):
 //!
 //! ```
 //! # const CUBE_OBJ: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/models/cube.obj"));
