@@ -181,60 +181,16 @@ pub fn trim(
     sc: &Scene,
     opts: &TrimOptions,
 ) -> Trimmed {
-    let (res, close, targets) = (sc.res, sc.close, &sc.targets);
-    // Curves drawn once per view; a candidate's drawing is the union of its kept curves.
-    let drawn: Vec<Vec<Image>> = sc
-        .views
-        .iter()
-        .zip(&sc.frames)
-        .map(|(v, f)| {
-            polylines
-                .iter()
-                .map(|pl| raster::render_polylines([pl.as_slice()], v, f, sc.radius))
-                .collect()
-        })
-        .collect();
-    // Per view, how many kept curves cover each pixel; a candidate's drawing is the cover
-    // minus its own curve.
-    let cover = |kept: &[bool]| -> Vec<Vec<u16>> {
-        drawn
-            .iter()
-            .map(|dv| {
-                let mut c = vec![0u16; res * res];
-                for (ci, d) in dv.iter().enumerate() {
-                    if kept[ci] {
-                        for (o, &x) in c.iter_mut().zip(&d.data) {
-                            *o += x as u16;
-                        }
-                    }
-                }
-                c
-            })
-            .collect()
-    };
-    let score = |cov: &[Vec<u16>], without: Option<usize>| -> f64 {
-        let mut sum = 0.0;
-        for (vi, target) in targets.iter().enumerate() {
-            let img = Image {
-                res,
-                data: match without {
-                    Some(c) => cov[vi]
-                        .iter()
-                        .zip(&drawn[vi][c].data)
-                        .map(|(&n, &d)| n > d as u16)
-                        .collect(),
-                    None => cov[vi].iter().map(|&n| n > 0).collect(),
-                },
-            };
-            sum += raster::iou(&raster::fill_outer_contour(&img, close), target);
-        }
-        sum / targets.len() as f64
-    };
+    let drawing = Drawing::new(polylines, sc);
     let mut kept = vec![true; polylines.len()];
-    let mut cov = cover(&kept);
-    let initial = score(&cov, None);
+    let mut cov = drawing.cover(&kept);
+    let initial = drawing.score(&cov, None);
     let mut current = initial;
-    let comps = components(ends, &kept, n_nodes);
+    let graph = Graph {
+        ends,
+        n_nodes,
+        comps: components(ends, &kept, n_nodes),
+    };
     let count = |kept: &[bool]| {
         if opts.joined {
             joined_count(ends, kept, n_nodes)
@@ -249,7 +205,6 @@ pub fn trim(
     let mut stale: Vec<Option<f64>> = vec![Some(f64::INFINITY); kept.len()];
     let mut step = 0usize;
     while count(&kept) > opts.curves {
-        let mut best: Option<(usize, f64)> = None;
         if opts.lazy && step.is_multiple_of(REFRESH) {
             // Every REFRESH deletions, every candidate is re-scored.
             for st in stale.iter_mut().flatten() {
@@ -257,60 +212,16 @@ pub fn trim(
             }
         }
         step += 1;
-        if opts.lazy {
-            // The candidate with the highest stale score (lowest index on ties).
-            while let Some(c) = (0..kept.len())
-                .filter(|&c| stale[c].is_some())
-                .max_by(|&a, &b| {
-                    stale[a]
-                        .unwrap()
-                        .total_cmp(&stale[b].unwrap())
-                        .then(b.cmp(&a))
-                })
-            {
-                kept[c] = false;
-                let connected = components(ends, &kept, n_nodes) <= comps;
-                kept[c] = true;
-                if !connected {
-                    stale[c] = None;
-                    continue;
-                }
-                let s = score(&cov, Some(c));
-                stale[c] = Some(s);
-                let others = (0..kept.len())
-                    .filter(|&o| o != c)
-                    .filter_map(|o| stale[o])
-                    .fold(f64::NEG_INFINITY, f64::max);
-                if s >= others {
-                    best = Some((c, s));
-                    break;
-                }
-            }
+        let best = if opts.lazy {
+            lazy_best(&drawing, &cov, &mut kept, &mut stale, &graph)
         } else {
-            for c in 0..kept.len() {
-                if !kept[c] {
-                    continue;
-                }
-                kept[c] = false;
-                let connected = components(ends, &kept, n_nodes) <= comps;
-                kept[c] = true;
-                if connected {
-                    let s = score(&cov, Some(c));
-                    if best.is_none_or(|(_, b)| s > b) {
-                        best = Some((c, s));
-                    }
-                }
-            }
-        }
+            exhaustive_best(&drawing, &cov, &mut kept, &graph)
+        };
         match best {
             Some((c, s)) if s >= opts.min_score_ratio * initial => {
                 kept[c] = false;
                 stale[c] = None;
-                for (cv, dv) in cov.iter_mut().zip(&drawn) {
-                    for (n, &d) in cv.iter_mut().zip(&dv[c].data) {
-                        *n -= d as u16;
-                    }
-                }
+                drawing.remove(&mut cov, c);
                 current = s;
             }
             _ => break,
@@ -321,6 +232,160 @@ pub fn trim(
         initial_score: initial,
         score: current,
     }
+}
+
+/// Every curve drawn once per trimming view of a [`Scene`].
+struct Drawing<'a> {
+    sc: &'a Scene,
+    /// `drawn[view][curve]`.
+    drawn: Vec<Vec<Image>>,
+}
+
+impl<'a> Drawing<'a> {
+    /// Draw every one of `polylines` in every view of `sc`.
+    fn new(polylines: &[Vec<Point3>], sc: &'a Scene) -> Drawing<'a> {
+        let drawn = sc
+            .views
+            .iter()
+            .zip(&sc.frames)
+            .map(|(v, f)| {
+                polylines
+                    .iter()
+                    .map(|pl| raster::render_polylines([pl.as_slice()], v, f, sc.radius))
+                    .collect()
+            })
+            .collect();
+        Drawing { sc, drawn }
+    }
+
+    /// Per view, how many kept curves cover each pixel; a candidate's drawing is the cover
+    /// minus its own curve.
+    fn cover(&self, kept: &[bool]) -> Vec<Vec<u16>> {
+        let res = self.sc.res;
+        self.drawn
+            .iter()
+            .map(|dv| {
+                let mut c = vec![0u16; res * res];
+                for (ci, d) in dv.iter().enumerate() {
+                    if kept[ci] {
+                        for (o, &x) in c.iter_mut().zip(&d.data) {
+                            *o += x as u16;
+                        }
+                    }
+                }
+                c
+            })
+            .collect()
+    }
+
+    /// Mean IoU over the views of the drawing `cov` (without curve `without`), its outer
+    /// contour filled, against the target silhouettes.
+    fn score(&self, cov: &[Vec<u16>], without: Option<usize>) -> f64 {
+        let (res, close, targets) = (self.sc.res, self.sc.close, &self.sc.targets);
+        let mut sum = 0.0;
+        for (vi, target) in targets.iter().enumerate() {
+            let img = Image {
+                res,
+                data: match without {
+                    Some(c) => cov[vi]
+                        .iter()
+                        .zip(&self.drawn[vi][c].data)
+                        .map(|(&n, &d)| n > d as u16)
+                        .collect(),
+                    None => cov[vi].iter().map(|&n| n > 0).collect(),
+                },
+            };
+            sum += raster::iou(&raster::fill_outer_contour(&img, close), target);
+        }
+        sum / targets.len() as f64
+    }
+
+    /// Take curve `c` out of the cover `cov`.
+    fn remove(&self, cov: &mut [Vec<u16>], c: usize) {
+        for (cv, dv) in cov.iter_mut().zip(&self.drawn) {
+            for (n, &d) in cv.iter_mut().zip(&dv[c].data) {
+                *n -= d as u16;
+            }
+        }
+    }
+}
+
+/// The curve graph whose connectivity trimming keeps.
+struct Graph<'a> {
+    ends: &'a [(usize, usize)],
+    n_nodes: usize,
+    /// Components of the untrimmed graph.
+    comps: usize,
+}
+
+impl Graph<'_> {
+    /// True when removing kept curve `c` keeps the component count.
+    fn connected_without(&self, kept: &mut [bool], c: usize) -> bool {
+        kept[c] = false;
+        let connected = components(self.ends, kept, self.n_nodes) <= self.comps;
+        kept[c] = true;
+        connected
+    }
+}
+
+/// The lazy greedy's next deletion: candidates by highest stale score (lowest index on
+/// ties), re-scored until one's fresh score is at least every other stale score; bridges are
+/// marked `None`.
+fn lazy_best(
+    drawing: &Drawing,
+    cov: &[Vec<u16>],
+    kept: &mut [bool],
+    stale: &mut [Option<f64>],
+    graph: &Graph,
+) -> Option<(usize, f64)> {
+    // The candidate with the highest stale score (lowest index on ties).
+    while let Some(c) = (0..kept.len())
+        .filter(|&c| stale[c].is_some())
+        .max_by(|&a, &b| {
+            stale[a]
+                .unwrap()
+                .total_cmp(&stale[b].unwrap())
+                .then(b.cmp(&a))
+        })
+    {
+        if !graph.connected_without(kept, c) {
+            stale[c] = None;
+            continue;
+        }
+        let s = drawing.score(cov, Some(c));
+        stale[c] = Some(s);
+        let others = (0..kept.len())
+            .filter(|&o| o != c)
+            .filter_map(|o| stale[o])
+            .fold(f64::NEG_INFINITY, f64::max);
+        if s >= others {
+            return Some((c, s));
+        }
+    }
+    None
+}
+
+/// The plain greedy's next deletion: the kept non-bridge curve whose removal scores best
+/// (lowest index on ties).
+fn exhaustive_best(
+    drawing: &Drawing,
+    cov: &[Vec<u16>],
+    kept: &mut [bool],
+    graph: &Graph,
+) -> Option<(usize, f64)> {
+    let mut best: Option<(usize, f64)> = None;
+    for c in 0..kept.len() {
+        if !kept[c] {
+            continue;
+        }
+        if graph.connected_without(kept, c) {
+            let s = drawing.score(cov, Some(c));
+            if best.is_none_or(|(_, b)| s > b) {
+                best = Some((c, s));
+            }
+        }
+    }
+    best
 }
 
 #[cfg(test)]
