@@ -83,11 +83,8 @@ impl WireNetwork {
 
 #[cfg(test)]
 mod tests {
+    use super::super::tests::p;
     use super::*;
-
-    fn p(x: f64, y: f64, z: f64) -> Point3 {
-        Point3::new(x, y, z)
-    }
 
     #[test]
     fn json_round_trip_and_validation() {

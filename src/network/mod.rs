@@ -287,7 +287,8 @@ impl WireNetwork {
 mod tests {
     use super::*;
 
-    fn p(x: f64, y: f64, z: f64) -> Point3 {
+    /// A point, briefly (shared with the tests of the file forms).
+    pub(super) fn p(x: f64, y: f64, z: f64) -> Point3 {
         Point3::new(x, y, z)
     }
 
