@@ -1,0 +1,420 @@
+//! The planning stage: `PathSet` + options + machine limits → [`BendPlan`].
+//!
+//! Per path: scale to millimetres (the largest bounding-box side of all paths becomes
+//! `size_mm`), discretise into straights and bends ([`crate::bend::discretize`]), convert to
+//! steps in the bending frame ([`crate::bend::steps`]), compensate springback, then check the
+//! machine's limits. Where a fix exists it is applied and recorded in the wire's warnings:
+//! * roll axis out of range → a roll before the first bend that centres the range, then (both
+//!   ways) the equivalent roll/negated-bend pair where needed, then planning from the other end;
+//! * wire longer than the stock → split at the network node that best halves it;
+//! * machine without a roll axis → the wire is projected onto its best-fit plane (least squares:
+//!   the eigenvector of the smallest eigenvalue of the points' covariance) when it is within the
+//!   tolerance of it; otherwise the wire is not planar and that is an error for the wire.
+//!
+//! What cannot be fixed is a violation naming the wire and step: an error of the stage unless
+//! `allow_violations` is set, in which case it is written into the wire's warnings.
+
+use crate::bend::clearance;
+use crate::bend::discretize::{arclength, dedup, Params};
+pub use crate::bend::error::{PlanError, Violation};
+use crate::bend::limits::MachineLimits;
+use crate::bend::plan::{BendPlan, WirePlan};
+use crate::geom::{is_finite, Aabb, Point3};
+use crate::paths::PathSet;
+use piece::plan_piece;
+use std::collections::BTreeMap;
+
+mod piece;
+
+/// Options of the planning stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    /// The largest bounding-box side of all paths becomes this many mm (default 150).
+    pub size_mm: f64,
+    /// Corner spacing along smooth curves, mm; `None`: [`PlanOptions::default_pitch`].
+    pub pitch_mm: Option<f64>,
+    /// Largest allowed distance between the bent wire and the target, mm (default 0.5).
+    pub tolerance_mm: f64,
+    /// Target vertices that turn at least this much (degrees) stay corners (default 20).
+    pub sharp_deg: f64,
+    /// Bends smaller than this (degrees) are dropped (default 0.1).
+    pub min_bend_deg: f64,
+    /// Add corners where the deviation is over the tolerance (default true).
+    pub refine: bool,
+    /// Write violations as warnings instead of failing (default false).
+    pub allow_violations: bool,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            size_mm: 150.0,
+            pitch_mm: None,
+            tolerance_mm: 0.5,
+            sharp_deg: 20.0,
+            min_bend_deg: 0.1,
+            refine: true,
+            allow_violations: false,
+        }
+    }
+}
+
+impl PlanOptions {
+    /// The pitch used when none is given: max(min straight + 2·R·tan(7.5°), 6 wire diameters),
+    /// i.e. room for the minimum straight between two 15° bends, and not so dense that the
+    /// bends are shorter than the wire is thick.
+    pub fn default_pitch(limits: &MachineLimits) -> f64 {
+        (limits.min_straight_mm + 2.0 * limits.die_radius_mm * 7.5f64.to_radians().tan())
+            .max(6.0 * limits.wire_diameter_mm)
+            .max(0.5)
+    }
+}
+
+/// Per-wire context shared by the pieces of one path.
+struct Ctx<'a> {
+    limits: &'a MachineLimits,
+    opts: &'a PlanOptions,
+    params: Params,
+    mm_per_unit: f64,
+    node_count: &'a BTreeMap<usize, usize>,
+}
+
+/// One piece of a path to plan: points in mm and the nodes on it (node, point index).
+#[derive(Clone)]
+struct Piece {
+    points: Vec<Point3>,
+    nodes: Vec<(usize, usize)>,
+    warnings: Vec<String>,
+}
+
+impl Piece {
+    fn reversed(&self) -> Piece {
+        let n = self.points.len();
+        let mut points = self.points.clone();
+        points.reverse();
+        let mut nodes: Vec<(usize, usize)> =
+            self.nodes.iter().map(|&(id, i)| (id, n - 1 - i)).collect();
+        nodes.reverse();
+        Piece {
+            points,
+            nodes,
+            warnings: self.warnings.clone(),
+        }
+    }
+}
+
+/// A planned piece and its violations (step, message).
+struct Planned {
+    wire: WirePlan,
+    violations: Vec<(Option<usize>, String)>,
+    roll_violation: bool,
+}
+
+/// Plan every path of `paths` for the machine `limits`.
+///
+/// Returns the plan, or [`PlanError::Limits`] naming each wire and step whose limits could not
+/// be met (unless `opts.allow_violations`).
+pub fn plan(
+    paths: &PathSet,
+    opts: &PlanOptions,
+    limits: &MachineLimits,
+) -> Result<BendPlan, PlanError> {
+    check_options(opts)?;
+    if paths.paths.is_empty() {
+        return Err(PlanError::Empty);
+    }
+    check_paths(paths)?;
+    let mm_per_unit = scale(paths, opts)?;
+    let node_count = node_visits(paths);
+    let ctx = Ctx {
+        limits,
+        opts,
+        params: params(opts, limits),
+        mm_per_unit,
+        node_count: &node_count,
+    };
+    let mut wires = Vec::new();
+    let mut violations = Vec::new();
+    for (pi, p) in paths.paths.iter().enumerate() {
+        let piece = Piece {
+            points: p.points.iter().map(|q| q * mm_per_unit).collect(),
+            nodes: p.nodes.iter().map(|n| (n.node, n.point)).collect(),
+            warnings: Vec::new(),
+        };
+        if dedup(&piece.points, 1e-9).len() < 2 {
+            return Err(PlanError::BadPath {
+                path: pi + 1,
+                msg: "all its points coincide; a wire needs length".into(),
+            });
+        }
+        for planned in plan_path(&ctx, piece, pi + 1, 0) {
+            let n = wires.len() + 1;
+            let mut w = planned.wire;
+            for (step, msg) in planned.violations {
+                let v = Violation { wire: n, step, msg };
+                if opts.allow_violations {
+                    w.warnings.push(format!("violation: {v}"));
+                } else {
+                    violations.push(v);
+                }
+            }
+            wires.push(w);
+        }
+    }
+    if !violations.is_empty() {
+        return Err(PlanError::Limits(violations));
+    }
+    Ok(BendPlan {
+        version: 1,
+        profile: limits.profile.clone(),
+        wires,
+    })
+}
+
+/// Every path has finite points, at least two of them, and nodes on its points.
+fn check_paths(paths: &PathSet) -> Result<(), PlanError> {
+    for (i, p) in paths.paths.iter().enumerate() {
+        if let Some(k) = p.points.iter().position(|q| !is_finite(q)) {
+            return Err(PlanError::BadPath {
+                path: i + 1,
+                msg: format!("point {} is not finite", k + 1),
+            });
+        }
+        if p.points.len() < 2 {
+            return Err(PlanError::BadPath {
+                path: i + 1,
+                msg: "has fewer than two points; a wire needs a start and an end".into(),
+            });
+        }
+        if let Some(n) = p.nodes.iter().find(|n| n.point >= p.points.len()) {
+            return Err(PlanError::BadPath {
+                path: i + 1,
+                msg: format!(
+                    "node {} refers to point {} past the end",
+                    n.node,
+                    n.point + 1
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Scale: the largest bounding-box side of all paths becomes size_mm; returns mm per unit.
+fn scale(paths: &PathSet, opts: &PlanOptions) -> Result<f64, PlanError> {
+    let bbox = Aabb::from_points(paths.paths.iter().flat_map(|p| p.points.iter()))
+        .ok_or(PlanError::Empty)?;
+    let side = bbox.max_side();
+    if side <= 0.0 {
+        return Err(PlanError::BadPath {
+            path: 1,
+            msg: "all points coincide; there is nothing to scale".into(),
+        });
+    }
+    Ok(opts.size_mm / side)
+}
+
+/// How often each node is visited by all paths (a closed path's start counts twice).
+fn node_visits(paths: &PathSet) -> BTreeMap<usize, usize> {
+    let mut node_count: BTreeMap<usize, usize> = BTreeMap::new();
+    for p in &paths.paths {
+        for n in &p.nodes {
+            *node_count.entry(n.node).or_insert(0) += 1;
+        }
+    }
+    node_count
+}
+
+/// The discretiser's parameters from the options and the machine (lengths in mm, angles in
+/// radians; the pitch defaults to [`PlanOptions::default_pitch`]).
+fn params(opts: &PlanOptions, limits: &MachineLimits) -> Params {
+    let pitch = opts
+        .pitch_mm
+        .unwrap_or_else(|| PlanOptions::default_pitch(limits));
+    Params {
+        r: limits.die_radius_mm,
+        min_straight: limits.min_straight_mm,
+        max_bend: limits.max_bend_deg.to_radians(),
+        pitch,
+        tol: opts.tolerance_mm,
+        sharp: opts.sharp_deg.to_radians(),
+        min_bend: opts.min_bend_deg.to_radians(),
+        refine: opts.refine,
+        split_first: true,
+    }
+}
+
+/// Check the options' ranges, naming the option.
+fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
+    let pos = |name: &'static str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(PlanError::BadOption {
+                name,
+                value: v,
+                msg: "must be a positive number".into(),
+            })
+        }
+    };
+    pos("--size", o.size_mm)?;
+    pos("--tolerance", o.tolerance_mm)?;
+    if let Some(p) = o.pitch_mm {
+        pos("--pitch", p)?;
+    }
+    for (name, v) in [("sharp_deg", o.sharp_deg), ("min_bend_deg", o.min_bend_deg)] {
+        if !(0.0..=180.0).contains(&v) {
+            return Err(PlanError::BadOption {
+                name,
+                value: v,
+                msg: "must be between 0 and 180 degrees".into(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Plan one path: forward, else from the other end; split at a node when too long.
+fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Planned> {
+    let mut planned = plan_piece(ctx, &piece);
+    let (other, from_other_end) = other_end_for_roll(ctx, &piece, &mut planned);
+    let body = other_end_for_body(ctx, &piece, &mut planned, other, from_other_end);
+    if let Some(first) = body.first() {
+        let deepest = body.iter().map(|h| h.depth_mm).fold(0.0, f64::max);
+        planned.wire.warnings.push(format!(
+            "{} bend(s) swing the formed wire into the machine body (first at step {}, up to \
+             {deepest:.1} mm past the body's face {} mm behind the die): bend by hand there, \
+             or split the path",
+            body.len(),
+            first.step + 1,
+            ctx.limits.head_depth_mm
+        ));
+    }
+    if planned.wire.cut_length_mm > ctx.limits.stock_length_mm && depth < 8 {
+        if let Some(halves) = split_for_stock(ctx, &piece, &planned, path_no) {
+            return halves
+                .into_iter()
+                .flat_map(|h| plan_path(ctx, h, path_no, depth + 1))
+                .collect();
+        }
+    }
+    vec![planned]
+}
+
+/// A roll axis out of range from the path's start: plan from the other end, and keep that
+/// when its roll axis stays in range. Returns the plan from the other end when it was computed
+/// and not taken (so it is computed at most once; unused while `planned` is forward), and
+/// whether `planned` is now from the other end.
+fn other_end_for_roll(ctx: &Ctx, piece: &Piece, planned: &mut Planned) -> (Option<Planned>, bool) {
+    let mut other: Option<Planned> = None;
+    let mut from_other_end = false;
+    if planned.roll_violation {
+        let rev = plan_piece(ctx, &piece.reversed());
+        if rev.roll_violation {
+            other = Some(rev);
+        } else {
+            let first = planned
+                .violations
+                .iter()
+                .find(|v| v.1.contains("roll axis"))
+                .map(|v| v.1.clone())
+                .unwrap_or_default();
+            *planned = rev;
+            from_other_end = true;
+            planned.wire.warnings.insert(
+                0,
+                format!("planned from the other end of the path: from its start, {first}"),
+            );
+        }
+    }
+    (other, from_other_end)
+}
+
+/// Bends that swing the formed part into the machine body: feeding the path from its other
+/// end forms it in the other order, and often clears the body where this order does not.
+/// (Once planned from the other end for the roll axis, the start is not tried again: it has
+/// the roll violation.) Returns the body hits of the plan kept.
+fn other_end_for_body(
+    ctx: &Ctx,
+    piece: &Piece,
+    planned: &mut Planned,
+    other: Option<Planned>,
+    from_other_end: bool,
+) -> Vec<clearance::BodyHit> {
+    let hits = |p: &Planned| {
+        clearance::body_hits(
+            &p.wire.steps,
+            ctx.limits.die_radius_mm,
+            ctx.limits.head_depth_mm,
+            ctx.limits.wire_diameter_mm,
+        )
+    };
+    let mut body = hits(planned);
+    if !body.is_empty() && !from_other_end {
+        let rev = other.unwrap_or_else(|| plan_piece(ctx, &piece.reversed()));
+        let rev_body = hits(&rev);
+        if rev_body.len() < body.len()
+            && rev.violations.len() <= planned.violations.len()
+            && rev.wire.deviation_mm <= planned.wire.deviation_mm.max(ctx.opts.tolerance_mm)
+        {
+            let note = format!(
+                "planned from the other end of the path: {} bend(s) swing the formed wire into \
+                 the machine body from there, {} from its start",
+                rev_body.len(),
+                body.len()
+            );
+            *planned = rev;
+            planned.wire.warnings.insert(0, note);
+            body = rev_body;
+        }
+    }
+    body
+}
+
+/// A wire longer than the stock: split at the interior node that best halves the path, each
+/// half noting the split; `None` when the path has no interior node.
+fn split_for_stock(
+    ctx: &Ctx,
+    piece: &Piece,
+    planned: &Planned,
+    path_no: usize,
+) -> Option<Vec<Piece>> {
+    let stock = ctx.limits.stock_length_mm;
+    // Split at the interior node that best halves the path.
+    let s = arclength(&piece.points);
+    let total = *s.last().unwrap_or(&0.0);
+    let &(node, i) = piece
+        .nodes
+        .iter()
+        .filter(|&&(_, i)| i > 0 && i + 1 < piece.points.len())
+        .min_by(|a, b| {
+            (s[a.1] - 0.5 * total)
+                .abs()
+                .total_cmp(&(s[b.1] - 0.5 * total).abs())
+        })?;
+    let note = format!(
+        "split from path {path_no} at node {node} ({:.1} mm along it): the whole wire \
+         would need {:.1} mm, more than the {:.1} mm stock",
+        s[i], planned.wire.cut_length_mm, stock
+    );
+    let mut halves = Vec::new();
+    for (range, first) in [(0..i + 1, 0usize), (i..piece.points.len(), i)] {
+        let (lo, hi) = (range.start, range.end);
+        let mut w = piece.warnings.clone();
+        w.push(note.clone());
+        halves.push(Piece {
+            points: piece.points[lo..hi].to_vec(),
+            nodes: piece
+                .nodes
+                .iter()
+                .filter(|&&(_, j)| j >= lo && j < hi)
+                .map(|&(id, j)| (id, j - first))
+                .collect(),
+            warnings: w,
+        });
+    }
+    Some(halves)
+}
+
+#[cfg(test)]
+mod tests;
