@@ -165,115 +165,160 @@ impl<'a> Work<'a> {
     fn new(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<usize>) {
         let ts = arclength(target);
         let total = *ts.last().unwrap_or(&0.0);
-        let n = target.len();
-        // Sampling step: tolerance/10, not coarser than pitch/4, capped at 4M samples.
-        let mut h = (p.tol / 10.0).min(p.pitch / 4.0).max(1e-3);
-        if total / h > 4.0e6 {
-            h = total / 4.0e6;
-        }
-        // Sharp vertices (and the ends) split the target into smooth stretches.
-        let mut forced = vec![0usize];
-        for i in 1..n.saturating_sub(1) {
-            let a = angle_between(&(target[i] - target[i - 1]), &(target[i + 1] - target[i]));
-            if a >= p.sharp {
-                forced.push(i);
-            }
-        }
-        forced.push(n - 1);
-        // Key positions (arclength) at the pitch inside each stretch.
-        let mut keys: Vec<f64> = Vec::new();
-        for w in forced.windows(2) {
-            let (sa, sb) = (ts[w[0]], ts[w[1]]);
-            let pieces = ((sb - sa) / p.pitch).round().max(1.0) as usize;
-            for k in 1..pieces {
-                keys.push(sa + (sb - sa) * k as f64 / pieces as f64);
-            }
-        }
-        // Build W segment by segment: anchors are the segment ends and the keys inside it.
-        let snap = 1e-7;
-        let mut pts = Vec::new();
-        let mut s = Vec::new();
-        let mut sharp = Vec::new();
-        let mut corner_w = Vec::new();
-        let mut is_forced = vec![false; n];
-        for &f in &forced {
-            is_forced[f] = true;
-        }
-        let mut ki = 0;
-        for j in 0..n - 1 {
-            // Anchor positions along this segment, as arclengths.
-            let (s0, s1) = (ts[j], ts[j + 1]);
-            let mut anchors: Vec<(f64, bool)> = vec![(s0, is_forced[j])];
-            if is_forced[j] {
-                corner_w.push(pts.len());
-            }
-            // Keys that fall on vertex j itself make it a corner.
-            while ki < keys.len() && keys[ki] <= s0 + snap {
-                if keys[ki] >= s0 - snap {
-                    corner_w.push(pts.len());
-                }
-                ki += 1;
-            }
-            let mut seg_keys = Vec::new();
-            while ki < keys.len() && keys[ki] < s1 - snap {
-                seg_keys.push(keys[ki]);
-                ki += 1;
-            }
-            for k in seg_keys {
-                anchors.push((k, true));
-            }
-            anchors.push((s1, false));
-            let (a, b) = (target[j], target[j + 1]);
-            let len = s1 - s0;
-            for w in anchors.windows(2) {
-                let (u0, key0) = w[0];
-                let u1 = w[1].0;
-                if key0 && u0 > s0 {
-                    corner_w.push(pts.len());
-                }
-                let m = ((u1 - u0) / h).ceil().max(1.0) as usize;
-                for q in 0..m {
-                    let u = u0 + (u1 - u0) * q as f64 / m as f64;
-                    let t = if len > 0.0 { (u - s0) / len } else { 0.0 };
-                    pts.push(a + (b - a) * t);
-                    s.push(u);
-                    sharp.push(q == 0 && u0 == s0 && is_forced[j] && j > 0);
-                }
-            }
-        }
-        // Last vertex.
-        corner_w.push(pts.len());
-        pts.push(target[n - 1]);
-        s.push(ts[n - 1]);
-        sharp.push(false);
-        // Keys snapped to the final vertex, and any key index duplicates.
-        corner_w.sort_unstable();
-        corner_w.dedup();
+        let h = sampling_step(total, p);
+        let forced = sharp_vertices(target, p);
+        let keys = pitch_keys(&ts, &forced, p);
+        let samples = sample(target, &ts, &forced, &keys, h);
         (
             Work {
-                runs: target
-                    .chunks(RUN)
-                    .enumerate()
-                    .filter(|(k, _)| (k + 1) * RUN < n)
-                    .map(|(k, _)| {
-                        let pts = &target[k * RUN..=(k + 1) * RUN];
-                        let c =
-                            pts.iter().fold(Vec3::zeros(), |a, q| a + q.coords) / pts.len() as f64;
-                        let c = Point3::from(c);
-                        let r = pts.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
-                        (c, r)
-                    })
-                    .collect(),
+                runs: bounding_runs(target),
                 target,
                 target_s: ts,
-                pts,
-                s,
-                sharp,
+                pts: samples.pts,
+                s: samples.s,
+                sharp: samples.sharp,
                 h,
             },
-            corner_w,
+            samples.corners,
         )
     }
+}
+
+/// Sampling step: tolerance/10, not coarser than pitch/4, capped at 4M samples over `total`.
+fn sampling_step(total: f64, p: &Params) -> f64 {
+    // Sampling step: tolerance/10, not coarser than pitch/4, capped at 4M samples.
+    let mut h = (p.tol / 10.0).min(p.pitch / 4.0).max(1e-3);
+    if total / h > 4.0e6 {
+        h = total / 4.0e6;
+    }
+    h
+}
+
+/// Sharp vertices (and the ends) split the target into smooth stretches: their indices.
+fn sharp_vertices(target: &[Point3], p: &Params) -> Vec<usize> {
+    let n = target.len();
+    let mut forced = vec![0usize];
+    for i in 1..n.saturating_sub(1) {
+        let a = angle_between(&(target[i] - target[i - 1]), &(target[i + 1] - target[i]));
+        if a >= p.sharp {
+            forced.push(i);
+        }
+    }
+    forced.push(n - 1);
+    forced
+}
+
+/// Key positions (arclength) at the pitch inside each stretch between `forced` vertices.
+fn pitch_keys(ts: &[f64], forced: &[usize], p: &Params) -> Vec<f64> {
+    let mut keys: Vec<f64> = Vec::new();
+    for w in forced.windows(2) {
+        let (sa, sb) = (ts[w[0]], ts[w[1]]);
+        let pieces = ((sb - sa) / p.pitch).round().max(1.0) as usize;
+        for k in 1..pieces {
+            keys.push(sa + (sb - sa) * k as f64 / pieces as f64);
+        }
+    }
+    keys
+}
+
+/// The samples of W and the initial corners on it.
+struct Samples {
+    /// W points.
+    pts: Vec<Point3>,
+    /// W arclengths.
+    s: Vec<f64>,
+    /// W indices that must stay corners if possible.
+    sharp: Vec<bool>,
+    /// W indices of the initial corners (forced vertices and keys), sorted, distinct.
+    corners: Vec<usize>,
+}
+
+/// Build W segment by segment: anchors are the segment ends and the keys inside it, and
+/// each stretch between anchors is sampled at a step of at most `h`.
+fn sample(target: &[Point3], ts: &[f64], forced: &[usize], keys: &[f64], h: f64) -> Samples {
+    let n = target.len();
+    let snap = 1e-7;
+    let mut pts = Vec::new();
+    let mut s = Vec::new();
+    let mut sharp = Vec::new();
+    let mut corner_w = Vec::new();
+    let mut is_forced = vec![false; n];
+    for &f in forced {
+        is_forced[f] = true;
+    }
+    let mut ki = 0;
+    for j in 0..n - 1 {
+        // Anchor positions along this segment, as arclengths.
+        let (s0, s1) = (ts[j], ts[j + 1]);
+        let mut anchors: Vec<(f64, bool)> = vec![(s0, is_forced[j])];
+        if is_forced[j] {
+            corner_w.push(pts.len());
+        }
+        // Keys that fall on vertex j itself make it a corner.
+        while ki < keys.len() && keys[ki] <= s0 + snap {
+            if keys[ki] >= s0 - snap {
+                corner_w.push(pts.len());
+            }
+            ki += 1;
+        }
+        let mut seg_keys = Vec::new();
+        while ki < keys.len() && keys[ki] < s1 - snap {
+            seg_keys.push(keys[ki]);
+            ki += 1;
+        }
+        for k in seg_keys {
+            anchors.push((k, true));
+        }
+        anchors.push((s1, false));
+        let (a, b) = (target[j], target[j + 1]);
+        let len = s1 - s0;
+        for w in anchors.windows(2) {
+            let (u0, key0) = w[0];
+            let u1 = w[1].0;
+            if key0 && u0 > s0 {
+                corner_w.push(pts.len());
+            }
+            let m = ((u1 - u0) / h).ceil().max(1.0) as usize;
+            for q in 0..m {
+                let u = u0 + (u1 - u0) * q as f64 / m as f64;
+                let t = if len > 0.0 { (u - s0) / len } else { 0.0 };
+                pts.push(a + (b - a) * t);
+                s.push(u);
+                sharp.push(q == 0 && u0 == s0 && is_forced[j] && j > 0);
+            }
+        }
+    }
+    // Last vertex.
+    corner_w.push(pts.len());
+    pts.push(target[n - 1]);
+    s.push(ts[n - 1]);
+    sharp.push(false);
+    // Keys snapped to the final vertex, and any key index duplicates.
+    corner_w.sort_unstable();
+    corner_w.dedup();
+    Samples {
+        pts,
+        s,
+        sharp,
+        corners: corner_w,
+    }
+}
+
+/// Bounding spheres (centroid, radius) of the target's full runs of [`RUN`] segments.
+fn bounding_runs(target: &[Point3]) -> Vec<(Point3, f64)> {
+    let n = target.len();
+    target
+        .chunks(RUN)
+        .enumerate()
+        .filter(|(k, _)| (k + 1) * RUN < n)
+        .map(|(k, _)| {
+            let pts = &target[k * RUN..=(k + 1) * RUN];
+            let c = pts.iter().fold(Vec3::zeros(), |a, q| a + q.coords) / pts.len() as f64;
+            let c = Point3::from(c);
+            let r = pts.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
+            (c, r)
+        })
+        .collect()
 }
 
 /// Turning angles are capped just below π so setbacks stay finite.
@@ -818,6 +863,27 @@ fn corners_of<'a>(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<Corner>, b
 ///   deviation, which is measured against the original target exactly as in step 6.
 pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> Discretized {
     let (w0, _) = Work::new(target, p);
+    let (pts, e) = resample_uniform(&w0, sigma);
+    let smooth = gaussian_smooth(&pts, sigma, e);
+    let (smooth, kept) = chord_points(&smooth, p.tol / 50.0);
+    if smooth.len() < 2 {
+        return discretize(target, p);
+    }
+    let (ws, cs, limited) = corners_of(&smooth, p);
+    let corners: Vec<Point3> = cs.iter().map(|c| c.pos(&ws)).collect();
+    let anchored = anchor_corners(&w0, &ws, &cs, &corners, &kept, e);
+    let (deviation, worst_s) = measure(&w0, &anchored, p.r);
+    Discretized {
+        corners,
+        deviation,
+        worst_s,
+        limited,
+    }
+}
+
+/// Uniform resampling P_j, j = 0..=n, of the working polyline at the step e returned
+/// (about max(h, σ/100), fitted to the length), the ends exactly.
+fn resample_uniform(w0: &Work, sigma: f64) -> (Vec<Point3>, f64) {
     // (A Gaussian of scale σ needs no finer samples than σ/100; a finer h, from a small
     // --tolerance, would make the smoothing window, 3σ/e samples each way, needlessly wide.)
     let e = w0.h.max(sigma / 100.0);
@@ -844,6 +910,13 @@ pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> 
     // The ends exactly (n·e can round short of the total).
     pts[0] = w0.pts[0];
     pts[n] = w0.pts[w0.pts.len() - 1];
+    (pts, e)
+}
+
+/// Gaussian smoothing of the samples `pts` (spacing `e`) at scale σ, with odd reflection at
+/// the ends: S_i = Σ_j g(j − i)·P_j / Σ_j g(j − i), the ends kept exactly.
+fn gaussian_smooth(pts: &[Point3], sigma: f64, e: f64) -> Vec<Point3> {
+    let n = pts.len() - 1;
     // Gaussian smoothing with odd reflection at the ends.
     let half = ((3.0 * sigma / e).ceil() as isize).max(1);
     let g: Vec<f64> = (0..=half)
@@ -874,10 +947,14 @@ pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> 
     let mut smooth = smooth;
     smooth[0] = pts[0];
     smooth[n] = pts[n];
-    // Keep the points a chord error of tol/50 needs (and no coincident ones), remembering
-    // which uniform sample each kept point is: the smoothed curve is dense and smooth.
+    smooth
+}
+
+/// Keep the points a chord error of `eps` needs (and no coincident ones), remembering
+/// which uniform sample each kept point is: the smoothed curve is dense and smooth.
+fn chord_points(smooth: &[Point3], eps: f64) -> (Vec<Point3>, Vec<usize>) {
     let mut kept: Vec<usize> = Vec::with_capacity(smooth.len());
-    for j in simplify(&smooth, p.tol / 50.0) {
+    for j in simplify(smooth, eps) {
         if kept
             .last()
             .is_none_or(|&k| (smooth[j] - smooth[k]).norm() > 1e-9)
@@ -885,17 +962,25 @@ pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> 
             kept.push(j);
         }
     }
-    let smooth: Vec<Point3> = kept.iter().map(|&j| smooth[j]).collect();
-    if smooth.len() < 2 {
-        return discretize(target, p);
-    }
-    let (ws, cs, limited) = corners_of(&smooth, p);
+    let pts: Vec<Point3> = kept.iter().map(|&j| smooth[j]).collect();
+    (pts, kept)
+}
+
+/// Map each corner (placed on the smoothed curve `ws`) to the target arclength it stands for,
+/// (j + frac)·e through the uniform sample `kept[j]` it lies after, and anchor it at the
+/// nearest point of the target's working polyline `w0`, offset to where it is.
+fn anchor_corners(
+    w0: &Work,
+    ws: &Work,
+    cs: &[Corner],
+    corners: &[Point3],
+    kept: &[usize],
+    e: f64,
+) -> Vec<Corner> {
     // Map each corner to the target arclength it stands for, and anchor it there.
-    let ss = arclength(&smooth);
-    let corners: Vec<Point3> = cs.iter().map(|c| c.pos(&ws)).collect();
+    let ss = arclength(ws.target);
     let last_c = cs.len() - 1;
-    let anchored: Vec<Corner> = cs
-        .iter()
+    cs.iter()
         .enumerate()
         .map(|(k, c)| {
             let i = if k == 0 {
@@ -921,14 +1006,7 @@ pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> 
                 off: corners[k] - w0.pts[i],
             }
         })
-        .collect();
-    let (deviation, worst_s) = measure(&w0, &anchored, p.r);
-    Discretized {
-        corners,
-        deviation,
-        worst_s,
-        limited,
-    }
+        .collect()
 }
 
 /// Douglas–Peucker: the indices of `pts` (first and last included, in order) such that every
