@@ -1,6 +1,6 @@
 //! Options of method `edges` for `wireart generate` (and `make`), and the run of the method.
 
-use super::exit::{Exit, WithExit};
+use super::exit::{Classified, Exit, WithExit};
 use anyhow::Context;
 use std::path::PathBuf;
 use wireart::methods::edges::{self, EdgesOptions, EdgesStats};
@@ -41,13 +41,8 @@ pub struct EdgesArgs {
     pub project_smoothed: bool,
 }
 
-/// Run method `edges` on a loaded mesh; returns the network and the summary lines.
-pub fn generate(
-    mesh: &Mesh,
-    args: &EdgesArgs,
-    model_name: &str,
-    progress: &dyn Progress,
-) -> anyhow::Result<(WireNetwork, Vec<String>)> {
+/// The library options for `args` (the model name is the caller's to set).
+pub fn options(args: &EdgesArgs) -> anyhow::Result<EdgesOptions> {
     let mut opts = EdgesOptions {
         regions: args.regions,
         triangles: args.triangles,
@@ -57,7 +52,6 @@ pub fn generate(
         persistence: args.persistence,
         feature_angle_deg: args.feature_angle,
         project_smoothed: args.project_smoothed,
-        model_name: model_name.to_string(),
         ..EdgesOptions::default()
     };
     if let Some(path) = &args.keep_edges {
@@ -65,7 +59,7 @@ pub fn generate(
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("{name}: cannot read the keep-edges file"))
             .exit_code(Exit::Input)?;
-        opts.keep_edges = parse_obj_polylines(&text, &name).exit_code(Exit::Input)?;
+        opts.keep_edges = parse_obj_polylines(&text, &name).classified()?;
         if opts.keep_edges.is_empty() {
             return Err(anyhow::anyhow!(
                 "{name}: no polylines (`l` lines) in the keep-edges file"
@@ -74,7 +68,21 @@ pub fn generate(
         }
         opts.keep_edges_name = name;
     }
-    let r = edges::generate(mesh, &opts, progress).exit_code(Exit::Input)?;
+    Ok(opts)
+}
+
+/// Run method `edges` on a loaded mesh; returns the network and the summary lines.
+pub fn generate(
+    mesh: &Mesh,
+    args: &EdgesArgs,
+    model_name: &str,
+    progress: &dyn Progress,
+) -> anyhow::Result<(WireNetwork, Vec<String>)> {
+    let opts = EdgesOptions {
+        model_name: model_name.to_string(),
+        ..options(args)?
+    };
+    let r = edges::generate(mesh, &opts, progress).classified()?;
     Ok((r.network, summary(&r.stats)))
 }
 
