@@ -109,6 +109,80 @@ pub struct BendPlan {
 /// Rounding lives in [`crate::geom`]; re-exported here, where plans used to find it.
 pub use crate::geom::round_to;
 
+/// One wire of [`BendPlan::to_json_string`]: its fields in the format's order, one point, step
+/// or joint per line.
+fn push_wire(o: &mut String, w: &WirePlan) {
+    use std::fmt::Write as _;
+    o.push_str("    {\n");
+    let _ = writeln!(o, "      \"mm_per_unit\": {},", json_f64(w.mm_per_unit));
+    let _ = writeln!(
+        o,
+        "      \"bend_radius_mm\": {},",
+        fixed(w.bend_radius_mm, 4)
+    );
+    push_array(o, "target_mm", w.target_mm.iter().map(point), false);
+    let _ = writeln!(
+        o,
+        "      \"developed_length_mm\": {},",
+        fixed(w.developed_length_mm, 4)
+    );
+    let _ = writeln!(o, "      \"cut_length_mm\": {},", fixed(w.cut_length_mm, 4));
+    let _ = writeln!(o, "      \"deviation_mm\": {},", fixed(w.deviation_mm, 4));
+    push_array(o, "warnings", w.warnings.iter().map(|s| string(s)), false);
+    if let Some(f) = &w.start {
+        let v = |a: &[f64; 3]| {
+            format!(
+                "[{}, {}, {}]",
+                fixed(a[0], 6),
+                fixed(a[1], 6),
+                fixed(a[2], 6)
+            )
+        };
+        let _ = writeln!(
+            o,
+            "      \"start\": {{\"origin_mm\": {}, \"x\": {}, \"y\": {}}},",
+            point(&f.origin_mm),
+            v(&f.x),
+            v(&f.y)
+        );
+    }
+    let steps = w.steps.iter().map(|s| {
+        format!(
+            "{{\"feed_mm\": {}, \"rotate_deg\": {}, \"bend_deg\": {}, \"commanded_bend_deg\": {}}}",
+            fixed(s.feed_mm, 4),
+            fixed(s.rotate_deg, 3),
+            fixed(s.bend_deg, 3),
+            fixed(s.commanded_bend_deg, 3)
+        )
+    });
+    push_array(o, "steps", steps, false);
+    let joints = w.joints.iter().map(|j| {
+        format!(
+            "{{\"node\": {}, \"s_mm\": {}, \"point_mm\": {}}}",
+            j.node,
+            fixed(j.s_mm, 4),
+            point(&j.point_mm)
+        )
+    });
+    push_array(o, "joints", joints, true);
+    o.push_str("    }");
+}
+
+/// A wire's array field `key`, one item a line (`[]` when empty), then `,` unless `last`.
+fn push_array(o: &mut String, key: &str, items: impl Iterator<Item = String>, last: bool) {
+    o.push_str("      \"");
+    o.push_str(key);
+    o.push_str("\": [");
+    let mut empty = true;
+    for (i, item) in items.enumerate() {
+        o.push_str(if i == 0 { "\n        " } else { ",\n        " });
+        o.push_str(&item);
+        empty = false;
+    }
+    o.push_str(if empty { "]" } else { "\n      ]" });
+    o.push_str(if last { "\n" } else { ",\n" });
+}
+
 /// A number with fixed decimals for the JSON writer (no "-0.0000").
 fn fixed(x: f64, decimals: usize) -> String {
     let s = format!("{x:.decimals$}");
@@ -151,91 +225,7 @@ impl BendPlan {
         o.push_str("  \"wires\": [");
         for (wi, w) in self.wires.iter().enumerate() {
             o.push_str(if wi == 0 { "\n" } else { ",\n" });
-            o.push_str("    {\n");
-            let _ = writeln!(o, "      \"mm_per_unit\": {},", json_f64(w.mm_per_unit));
-            let _ = writeln!(
-                o,
-                "      \"bend_radius_mm\": {},",
-                fixed(w.bend_radius_mm, 4)
-            );
-            o.push_str("      \"target_mm\": [");
-            for (i, p) in w.target_mm.iter().enumerate() {
-                o.push_str(if i == 0 { "\n        " } else { ",\n        " });
-                o.push_str(&point(p));
-            }
-            o.push_str(if w.target_mm.is_empty() {
-                "],\n"
-            } else {
-                "\n      ],\n"
-            });
-            let _ = writeln!(
-                o,
-                "      \"developed_length_mm\": {},",
-                fixed(w.developed_length_mm, 4)
-            );
-            let _ = writeln!(o, "      \"cut_length_mm\": {},", fixed(w.cut_length_mm, 4));
-            let _ = writeln!(o, "      \"deviation_mm\": {},", fixed(w.deviation_mm, 4));
-            o.push_str("      \"warnings\": [");
-            for (i, s) in w.warnings.iter().enumerate() {
-                o.push_str(if i == 0 { "\n        " } else { ",\n        " });
-                o.push_str(&string(s));
-            }
-            o.push_str(if w.warnings.is_empty() {
-                "],\n"
-            } else {
-                "\n      ],\n"
-            });
-            if let Some(f) = &w.start {
-                let v = |a: &[f64; 3]| {
-                    format!(
-                        "[{}, {}, {}]",
-                        fixed(a[0], 6),
-                        fixed(a[1], 6),
-                        fixed(a[2], 6)
-                    )
-                };
-                let _ = writeln!(
-                    o,
-                    "      \"start\": {{\"origin_mm\": {}, \"x\": {}, \"y\": {}}},",
-                    point(&f.origin_mm),
-                    v(&f.x),
-                    v(&f.y)
-                );
-            }
-            o.push_str("      \"steps\": [");
-            for (i, s) in w.steps.iter().enumerate() {
-                o.push_str(if i == 0 { "\n        " } else { ",\n        " });
-                let _ = write!(
-                    o,
-                    "{{\"feed_mm\": {}, \"rotate_deg\": {}, \"bend_deg\": {}, \"commanded_bend_deg\": {}}}",
-                    fixed(s.feed_mm, 4),
-                    fixed(s.rotate_deg, 3),
-                    fixed(s.bend_deg, 3),
-                    fixed(s.commanded_bend_deg, 3)
-                );
-            }
-            o.push_str(if w.steps.is_empty() {
-                "],\n"
-            } else {
-                "\n      ],\n"
-            });
-            o.push_str("      \"joints\": [");
-            for (i, j) in w.joints.iter().enumerate() {
-                o.push_str(if i == 0 { "\n        " } else { ",\n        " });
-                let _ = write!(
-                    o,
-                    "{{\"node\": {}, \"s_mm\": {}, \"point_mm\": {}}}",
-                    j.node,
-                    fixed(j.s_mm, 4),
-                    point(&j.point_mm)
-                );
-            }
-            o.push_str(if w.joints.is_empty() {
-                "]\n"
-            } else {
-                "\n      ]\n"
-            });
-            o.push_str("    }");
+            push_wire(&mut o, w);
         }
         o.push_str(if self.wires.is_empty() {
             "]\n}\n"
