@@ -68,7 +68,7 @@
 //! # Ok::<(), wireart::paths::PathError>(())
 //! ```
 //!
-//! Plan each wire for a machine ([`bend::plan`]; the largest side of the model becomes
+//! Plan each wire for a machine ([`bend::plan()`]; the largest side of the model becomes
 //! `size_mm`, 150 by default):
 //!
 //! ```

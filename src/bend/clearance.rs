@@ -56,7 +56,7 @@ fn least_mx(q: &Point3, at: &AtBend, c_deg: f64, r_die: f64) -> f64 {
 /// The bends of `steps` (die radius `r_die`, commanded angles swept) that swing the formed
 /// part deeper than `head_depth + diameter/2` behind the die face.
 ///
-/// The formed part is rigid, so its points are grouped in chunks of [`CHUNK`] with a bounding
+/// The formed part is rigid, so its points are grouped in chunks of `CHUNK` with a bounding
 /// sphere (centre c, radius ρ) computed once: a chunk whose centre's least m_x is at least
 /// −limit + ρ cannot reach the body, and its points are not checked one by one (a point is
 /// within ρ of c, and the sweep moves both rigidly, so its m_x is within ρ of c's).

@@ -5,11 +5,11 @@
 
 pub mod clearance;
 pub(crate) mod discretize;
-pub mod error;
+pub(crate) mod error;
 pub mod frame;
-pub mod limits;
+pub(crate) mod limits;
 pub mod plan;
-pub mod planner;
+pub(crate) mod planner;
 pub(crate) mod steps;
 
 pub use error::{PlanError, Violation};

@@ -8,13 +8,13 @@
 //! the view size, not to model units) and their outer contour is filled
 //! ([`raster::fill_outer_contour`], closing gaps up to [`EvalOptions::close`] × the side).
 //! Per view: IoU with the model's silhouette and the Hu-moment distance of Yeh et al. Eq. 13
-//! ([`hu::hu_distance`]); reported as mean and (population) standard deviation, and the Hu
+//! (`hu::hu_distance`); reported as mean and (population) standard deviation, and the Hu
 //! distance as a mean. The wire count is the number of continuous wires found by
 //! [`crate::paths::decompose`] (default Euler composer); the Euler bound (per connected
 //! component, half its odd-degree nodes, at least 1: the fewest wires that can cover it
 //! without overlap) is reported too.
 
-pub mod hu;
+pub(crate) mod hu;
 /// The rasteriser moved below `methods` and `eval` to [`crate::raster`]; re-exported here.
 pub use crate::raster;
 

@@ -2,8 +2,8 @@
 //! surface sampling.
 
 pub mod load;
-pub mod sample;
-pub mod topology;
+pub(crate) mod sample;
+pub(crate) mod topology;
 
 pub use load::{load, load_bytes, Loaded, MeshError, MeshFormat};
 pub use sample::{face_normals, sample_surface, vertex_normals, AreaSampler, SurfaceSample};
@@ -90,5 +90,5 @@ impl Mesh {
     }
 }
 
-pub mod decimate;
+pub(crate) mod decimate;
 pub mod remesh;

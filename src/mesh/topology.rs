@@ -281,7 +281,7 @@ fn vertex_neighbours(edges: &[[usize; 2]], nv: usize) -> (Vec<usize>, Vec<usize>
 
 impl Topology {
     /// Build the topology of `mesh`. Works on any indexed triangle mesh (a cleaned one from
-    /// [`super::load`] has no repeated-index triangles, which would count as odd edges).
+    /// [`super::load()`] has no repeated-index triangles, which would count as odd edges).
     pub fn new(mesh: &Mesh) -> Topology {
         let tris = mesh.triangles.clone();
         let nv = mesh.vertices.len();

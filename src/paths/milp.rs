@@ -1,5 +1,5 @@
 //! The `milp` composer: the multiple-TSP model of Yeh et al. 2022 (their Eq. 3–10), for
-//! comparison with [`super::euler`].
+//! comparison with `super::euler`.
 //!
 //! Sources: Yeh et al., "Computational wire art", 2022, §5 (Eq. 3–10); Kara and Bektas,
 //! "Integer linear programming formulations of multiple salesman problems and its

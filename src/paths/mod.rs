@@ -4,7 +4,7 @@
 //! odd-degree nodes no decomposition has fewer than `max(1, o/2)` paths (each odd node must be
 //! the end of a path, a path has two ends); both composers reach that bound:
 //!
-//! * [`Composer::Euler`] (default, [`euler`]): straightest transitions at every node, then the
+//! * [`Composer::Euler`] (default, `euler`): straightest transitions at every node, then the
 //!   cycles this creates are spliced together (Hierholzer's splice step), with the odd nodes
 //!   joined to a virtual vertex so the circuit is cut exactly there.
 //! * [`Composer::Milp`] ([`milp`]): the multiple-TSP model of Yeh et al. 2022 (Eq. 3–10), solved
@@ -18,7 +18,7 @@ use crate::network::{NetworkError, WireNetwork};
 use crate::output::OutputError;
 use std::path::PathBuf;
 
-pub mod euler;
+pub(crate) mod euler;
 pub mod io;
 pub mod milp;
 pub mod random;

@@ -1,22 +1,22 @@
 //! SVG assembly sheets, previews and tube meshes. Reads plans and networks; nothing imports it.
 //!
 //! * [`sheets`]: print-ready pages in real millimetres for a [`BendPlan`]: an overview page
-//!   ([`overview`]), per wire a page with views, bend table and junction labels ([`wire`],
-//!   continued over pages by [`table`]), and for a planar wire a full-size drawing to bend over
+//!   (`overview`), per wire a page with views, bend table and junction labels (`wire`,
+//!   continued over pages by `table`), and for a planar wire a full-size drawing to bend over
 //!   ([`flat`], tiled with alignment marks).
 //! * [`preview`]: front, side, top and isometric views of polylines (SVG; PNG via [`png`]).
 //! * [`tubes`]: a tube mesh (spheres, cylinders, end tori) of polylines, as OBJ.
 
 pub mod flat;
 pub mod labels;
-pub mod overview;
+pub(crate) mod overview;
 pub mod page;
 pub mod png;
 pub mod preview;
-pub mod table;
+pub(crate) mod table;
 pub mod tubes;
-pub mod views;
-pub mod wire;
+pub(crate) mod views;
+pub(crate) mod wire;
 pub mod wires;
 
 use crate::bend::{BendPlan, WirePlan};

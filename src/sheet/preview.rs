@@ -1,6 +1,6 @@
 //! Previews: front, side, top and isometric views of a set of wires (network curves, paths or
 //! plan wires), one colour per wire, optionally over the model's silhouette (its triangles
-//! projected and filled). The three orthographic views share one scale; see [`super::views`]
+//! projected and filled). The three orthographic views share one scale; see `super::views`
 //! for the projections.
 
 use super::page::{clip_text, Anchor, Page, Rect};

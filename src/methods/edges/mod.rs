@@ -13,7 +13,7 @@
 //! 4. **Edge segments** ([`segments`]): retained edges as chains between junctions and critical
 //!    points — the curves of the wire network.
 //! 5. **Wire composition counts**: the Euler lower bound per component, recorded in the meta.
-//! 6. **Smoothing** ([`smooth`], Eq. 11–12) of every curve with its end nodes fixed.
+//! 6. **Smoothing** (`smooth`, Eq. 11–12) of every curve with its end nodes fixed.
 //! 7. **User edges** ([`keep`]): polylines snapped to mesh edges that merging never removes.
 
 // Index loops read more clearly than iterator chains in this numeric code.
@@ -24,7 +24,7 @@ pub mod keep;
 pub mod merge;
 pub mod prep;
 pub mod segments;
-pub mod smooth;
+pub(crate) mod smooth;
 #[cfg(test)]
 pub(crate) mod testmesh;
 pub mod topo;

@@ -4,7 +4,7 @@
 //! Parts are the mesh's pieces connected through shared vertices ([`Topology::parts`]);
 //! parts smaller than a fraction of the largest part's area are ignored (a far-away stray
 //! triangle must not shrink the model). The kept parts' bounding box is mapped to [−1, 1]
-//! along its longest side (centred, uniform scale). Samples: [`crate::mesh::sample`]
+//! along its longest side (centred, uniform scale). Samples: `crate::mesh::sample`
 //! (area-uniform, ChaCha8-seeded) on the sub-mesh of the kept parts, whose closed parts with
 //! negative enclosed volume are re-wound first so that every normal points outwards.
 

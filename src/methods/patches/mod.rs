@@ -13,24 +13,24 @@
 //!    sphere54: armadillo 0.846 → 0.880, fertility 0.838 → 0.883, chair 0.699 → 0.727;
 //!    torus24 → torus54: rocker-arm 0.897 → 0.915, torus 0.947 → 0.945. Templates are
 //!    placed on the part's bounding box; parts' templates are concatenated.
-//! 3. [`coons`]: Eq. 1 and its partials as fixed linear maps of the control points.
+//! 3. `coons`: Eq. 1 and its partials as fixed linear maps of the control points.
 //! 4. [`energy`]: Eq. 5–16 with exact gradients, plus a wire-outline term of ours
-//!    ([`energy::outline`]); [`saliency`]: per-point stage weights.
+//!    (`energy::outline`); [`saliency`]: per-point stage weights.
 //! 5. [`optim`]: coarse-to-fine Adam fit (Algorithm 1).
-//! 6. [`refine`] (ours) all boundary curves onto the silhouettes' outlines, then [`trim`]:
-//!    greedy, connected wire trimming against 9 silhouettes (§3.4), then [`refine`] the kept
+//! 6. `refine` (ours) all boundary curves onto the silhouettes' outlines, then `trim`:
+//!    greedy, connected wire trimming against 9 silhouettes (§3.4), then `refine` the kept
 //!    curves alone. Each refinement is kept only when the trimming score does not drop.
 //! 7. Output: nodes are patch corners, curves the kept boundary curves sampled densely, in
 //!    the input's coordinates; curves through degree-2 nodes are joined.
 
-pub mod coons;
+pub(crate) mod coons;
 pub mod energy;
 pub mod input;
 pub mod optim;
-pub mod refine;
+pub(crate) mod refine;
 pub mod saliency;
 pub mod template;
-pub mod trim;
+pub(crate) mod trim;
 
 use crate::geom::{is_finite, Point3, Vec3};
 use crate::mesh::Mesh;
@@ -77,9 +77,9 @@ pub struct PatchesOptions {
     pub fit: optim::FitOptions,
     /// Trimming options (`curves` is taken from [`PatchesOptions::curves`]).
     pub trim: trim::TrimOptions,
-    /// Refinement of all boundary curves before trimming ([`refine`]).
+    /// Refinement of all boundary curves before trimming (`refine`).
     pub refine_all: refine::RefineOptions,
-    /// Refinement of the kept curves after trimming ([`refine`]).
+    /// Refinement of the kept curves after trimming (`refine`).
     pub refine_kept: refine::RefineOptions,
 }
 

@@ -8,7 +8,7 @@
 //!    when a mirror plane is detected).
 //! 2. **Visual weighting** (second third): target points on the model's silhouettes weigh
 //!    more ([`super::saliency::visual`]); concavity enhancement (Eq. 10) is switched on, and
-//!    so is our wire-outline term ([`super::energy::outline`]: the target's outline in the
+//!    so is our wire-outline term (`super::energy::outline`: the target's outline in the
 //!    trimming views pulled onto the nearest projected boundary curve), which makes the
 //!    curves, not only the surface, trace the silhouettes that trimming and `eval` score.
 //! 3. **Feature weighting** (last third): target points with salient geometry weigh more
@@ -48,7 +48,7 @@ pub struct Weights {
     pub symmetry: f64,
     /// G1 smoothness across curves (Eq. 16).
     pub smooth: f64,
-    /// Wire-outline alignment (our addition, [`super::energy::outline`]).
+    /// Wire-outline alignment (our addition, `super::energy::outline`).
     pub outline: f64,
 }
 
@@ -143,7 +143,7 @@ pub struct EnergyReport {
     pub symmetry: f64,
     /// Eq. 16.
     pub smooth: f64,
-    /// Wire outline ([`super::energy::outline`]).
+    /// Wire outline (`super::energy::outline`).
     pub outline: f64,
 }
 

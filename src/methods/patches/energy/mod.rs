@@ -1,18 +1,18 @@
 //! Energies of the fit (paper §3.3) with exact gradients.
 //!
-//! Each energy reads the sampled surface ([`Surface`]: points, partials, normals, area
+//! Each energy reads the sampled surface (`Surface`: points, partials, normals, area
 //! weights), the target point cloud and the current nearest-neighbour [`Matches`], returns its
-//! value and adds `weight × gradient` to a per-sample [`SurfaceGrad`] (or, for energies of the
+//! value and adds `weight × gradient` to a per-sample `SurfaceGrad` (or, for energies of the
 //! control points themselves, to a control-point gradient). Correspondences are held fixed
 //! while differentiating (the usual Chamfer convention); they are recomputed every iteration.
 
-pub mod chamfer;
-pub mod concavity;
-pub mod flatness;
-pub mod normal;
-pub mod outline;
+pub(crate) mod chamfer;
+pub(crate) mod concavity;
+pub(crate) mod flatness;
+pub(crate) mod normal;
+pub(crate) mod outline;
 pub mod silhouette;
-pub mod smooth;
+pub(crate) mod smooth;
 pub mod symmetry;
 
 use super::coons::Surface;
