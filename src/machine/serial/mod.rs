@@ -24,8 +24,10 @@ pub mod job;
 pub mod journal;
 pub mod marlin;
 pub mod pty;
+mod read;
 
-use crate::machine::program::{Program, ProgramLine};
+pub use read::{program_from_text, read_program};
+
 use std::fmt;
 use std::str::FromStr;
 
@@ -148,80 +150,6 @@ pub fn wire_text(line: &str, protocol: Protocol) -> String {
     s.trim().to_string()
 }
 
-/// Read a program file's text back into a [`Program`], recovering its bend steps from the step
-/// marks the dialect writes: a comment `bend K of N...` or `step K of N...` opens the next step,
-/// a comment `park` (or a pause or program end) closes the last one. `wire` and `wire_count`
-/// come from a `wire W of M` comment when there is one.
-pub fn program_from_text(text: &str, wire: usize, wire_count: usize) -> Program {
-    let mut lines = Vec::new();
-    let mut step: Option<usize> = None;
-    let mut steps = 0usize;
-    let (mut w, mut wc) = (wire, wire_count);
-    for raw in text.lines() {
-        let line = raw.trim_end_matches('\r');
-        let comment = comment_text(line).to_ascii_lowercase();
-        let cmd = wire_text(line, Protocol::Grbl);
-        if !comment.is_empty() {
-            let words: Vec<&str> = comment
-                .split(|c: char| c.is_whitespace() || c == ':' || c == ',')
-                .filter(|s| !s.is_empty())
-                .collect();
-            for k in 0..words.len().saturating_sub(3) {
-                if matches!(words[k], "bend" | "step")
-                    && words[k + 1].parse::<usize>().is_ok()
-                    && words[k + 2] == "of"
-                    && words[k + 3].parse::<usize>().is_ok()
-                    && cmd.is_empty()
-                {
-                    steps += 1;
-                    step = Some(steps);
-                    break;
-                }
-                if words[k] == "wire" && words[k + 2] == "of" {
-                    if let (Ok(a), Ok(b)) = (words[k + 1].parse(), words[k + 3].parse()) {
-                        (w, wc) = (a, b);
-                    }
-                }
-            }
-            if cmd.is_empty() && words.first() == Some(&"park") {
-                step = None;
-            }
-        }
-        if is_pause(&cmd) || is_program_end(&cmd) {
-            step = None;
-        }
-        lines.push(ProgramLine {
-            text: line.to_string(),
-            step,
-        });
-    }
-    Program {
-        wire: w,
-        wire_count: wc,
-        lines,
-    }
-}
-
-/// The comment part of a line (`;...` or `(...)`), without its delimiters.
-fn comment_text(line: &str) -> String {
-    let mut out = String::new();
-    let mut depth = 0usize;
-    for (i, c) in line.char_indices() {
-        match c {
-            ';' if depth == 0 => {
-                out.push(' ');
-                out.push_str(&line[i + 1..]);
-                break;
-            }
-            '(' => depth += 1,
-            ')' if depth > 0 => depth -= 1,
-            c if depth > 0 => out.push(c),
-            _ => {}
-        }
-    }
-    out.trim().to_string()
-}
-
 /// True when a command line pauses the program for the operator (`M0`/`M00`, `M1`/`M01`).
 pub fn is_pause(cmd: &str) -> bool {
     let up = cmd.trim().to_ascii_uppercase();
@@ -331,34 +259,6 @@ mod tests {
         assert!(!is_pause("G0 X0"));
         assert!(is_program_end("M30"));
         assert!(!is_program_end("M300"));
-    }
-
-    #[test]
-    fn steps_are_recovered_from_the_marks() {
-        let text = "; wireart program: wire 2 of 3\nG21\nG91\n; bend 1 of 2: feed 10\nG1 X10\nG1 Z30\n; step 2 of 3: feed 5 roll 0\nG1 X5\n; bend 2 of 2: feed 3\nG1 X3 ; last\n; park\nG1 Y-90\nM0\nM2\n";
-        let p = program_from_text(text, 1, 1);
-        assert_eq!((p.wire, p.wire_count), (2, 3));
-        let steps: Vec<Option<usize>> = p.lines.iter().map(|l| l.step).collect();
-        assert_eq!(
-            steps,
-            vec![
-                None,
-                None,
-                None,
-                Some(1),
-                Some(1),
-                Some(1),
-                Some(2),
-                Some(2),
-                Some(3),
-                Some(3),
-                None,
-                None,
-                None,
-                None
-            ]
-        );
-        assert_eq!(p.to_text(), text);
     }
 
     #[test]
