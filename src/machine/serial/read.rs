@@ -150,8 +150,8 @@ fn step_of_lines(kinds: &[Kind]) -> Vec<Option<usize>> {
             continue;
         };
         let last = (i..kinds.len())
-            .filter(|&j| moves[j] == Some(step))
-            .last()
+            .rev()
+            .find(|&j| moves[j] == Some(step))
             .unwrap_or(i);
         for s in &mut out[i..=last] {
             *s = Some(step);
