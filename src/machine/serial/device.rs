@@ -195,6 +195,28 @@ struct Session {
     halted: bool,
 }
 
+impl Session {
+    /// A fresh connection: nothing received, nothing queued.
+    fn new(now: Instant) -> Session {
+        Session {
+            incoming: VecDeque::new(),
+            in_free: now,
+            rx: VecDeque::new(),
+            out: VecDeque::new(),
+            out_free: now,
+            job: None,
+            queue: VecDeque::new(),
+            checker: marlin::LineChecker::default(),
+            hold: false,
+            hold_keepalive: now,
+            alarm: false,
+            ep_line: Vec::new(),
+            disconnect_pending: false,
+            halted: false,
+        }
+    }
+}
+
 impl<E: LineExecutor> Device<E> {
     /// A device executing with `exec`.
     pub fn new(exec: E, opts: DeviceOptions) -> Device<E> {
@@ -242,22 +264,7 @@ impl<E: LineExecutor> Device<E> {
         stop: &AtomicBool,
     ) -> Result<SessionEnd, SerialError> {
         let now = Instant::now();
-        let mut s = Session {
-            incoming: VecDeque::new(),
-            in_free: now,
-            rx: VecDeque::new(),
-            out: VecDeque::new(),
-            out_free: now,
-            job: None,
-            queue: VecDeque::new(),
-            checker: marlin::LineChecker::default(),
-            hold: false,
-            hold_keepalive: now,
-            alarm: false,
-            ep_line: Vec::new(),
-            disconnect_pending: false,
-            halted: false,
-        };
+        let mut s = Session::new(now);
         self.boot(&mut s, now);
         let mut buf = [0u8; 512];
         let mut last_tick = Instant::now();
@@ -274,61 +281,94 @@ impl<E: LineExecutor> Device<E> {
             self.deliver(&mut s, now);
             self.process(&mut s, now);
             had_work = !s.hold && (s.job.is_some() || s.rx.contains(&b'\n'));
-            // Write what is due.
-            while let Some((due, _, _)) = s.out.front() {
-                if *due > now {
-                    break;
-                }
-                let (_, bytes, last_before_disconnect) = s.out.pop_front().expect("front");
-                if let Err(e) = port.write_all(&bytes) {
-                    if matches!(e.kind(), ErrorKind::BrokenPipe) || e.raw_os_error() == Some(5) {
-                        return Ok(SessionEnd::HostClosed);
-                    }
-                    return Err(SerialError::Io {
-                        what: "device write".into(),
-                        source: e,
-                    });
-                }
-                if last_before_disconnect {
-                    // A pty discards what the host has not read yet when the master closes; keep
-                    // the link up briefly so "acknowledged N lines" means the host has the N oks.
-                    let _ = port.flush();
-                    std::thread::sleep(LINGER);
-                    return Ok(SessionEnd::Disconnected);
-                }
+            if let Some(end) = Self::write_due(port, &mut s, now)? {
+                return Ok(end);
             }
-            // Sleep (in a read) until the next event.
-            let mut next = now + Duration::from_millis(20);
-            if let Some((t, _)) = s.incoming.front() {
-                next = next.min(*t);
-            }
-            if let Some((t, _, _)) = s.out.front() {
-                next = next.min(*t);
-            }
-            if let Some(j) = &s.job {
-                next = next.min(j.done_at).min(j.next_keepalive);
-            }
-            let wait = next.saturating_duration_since(now);
-            // Poll at least briefly so a busy host is read promptly.
-            let wait = wait.max(Duration::from_micros(50));
-            let _ = port.set_read_timeout(wait);
-            match port.read(&mut buf) {
-                Ok(0) => {}
-                Ok(n) => {
-                    let bt = self.opts.byte_time();
-                    let now = Instant::now();
-                    let mut t = s.in_free.max(now);
-                    for &b in &buf[..n] {
-                        t += bt;
-                        s.incoming.push_back((t, b));
-                    }
-                    s.in_free = t;
-                }
-                Err(e) if e.kind() == ErrorKind::TimedOut => {}
-                Err(e) if e.kind() == ErrorKind::Interrupted => {}
-                Err(_) => return Ok(SessionEnd::HostClosed),
+            let wait = Self::until_next_event(&s, now);
+            if let Some(end) = self.receive(port, &mut buf, &mut s, wait) {
+                return Ok(end);
             }
         }
+    }
+
+    /// Write the replies that are due; the session ends when the host has gone, or after the
+    /// last reply before an injected disconnect.
+    fn write_due(
+        port: &mut dyn Port,
+        s: &mut Session,
+        now: Instant,
+    ) -> Result<Option<SessionEnd>, SerialError> {
+        while let Some((due, _, _)) = s.out.front() {
+            if *due > now {
+                break;
+            }
+            let (_, bytes, last_before_disconnect) = s.out.pop_front().expect("front");
+            if let Err(e) = port.write_all(&bytes) {
+                if matches!(e.kind(), ErrorKind::BrokenPipe) || e.raw_os_error() == Some(5) {
+                    return Ok(Some(SessionEnd::HostClosed));
+                }
+                return Err(SerialError::Io {
+                    what: "device write".into(),
+                    source: e,
+                });
+            }
+            if last_before_disconnect {
+                // A pty discards what the host has not read yet when the master closes; keep
+                // the link up briefly so "acknowledged N lines" means the host has the N oks.
+                let _ = port.flush();
+                std::thread::sleep(LINGER);
+                return Ok(Some(SessionEnd::Disconnected));
+            }
+        }
+        Ok(None)
+    }
+
+    /// How long to sleep (in a read) until the next event: a byte arriving, a reply due, a
+    /// command done or a keep-alive; at most 20 ms, at least 50 µs so a busy host is read
+    /// promptly.
+    fn until_next_event(s: &Session, now: Instant) -> Duration {
+        let mut next = now + Duration::from_millis(20);
+        if let Some((t, _)) = s.incoming.front() {
+            next = next.min(*t);
+        }
+        if let Some((t, _, _)) = s.out.front() {
+            next = next.min(*t);
+        }
+        if let Some(j) = &s.job {
+            next = next.min(j.done_at).min(j.next_keepalive);
+        }
+        let wait = next.saturating_duration_since(now);
+        // Poll at least briefly so a busy host is read promptly.
+        wait.max(Duration::from_micros(50))
+    }
+
+    /// Read what the host sent within `wait`; each byte reaches the firmware one byte time after
+    /// the one before. The session ends when the host has closed its end.
+    fn receive(
+        &mut self,
+        port: &mut dyn Port,
+        buf: &mut [u8],
+        s: &mut Session,
+        wait: Duration,
+    ) -> Option<SessionEnd> {
+        let _ = port.set_read_timeout(wait);
+        match port.read(buf) {
+            Ok(0) => {}
+            Ok(n) => {
+                let bt = self.opts.byte_time();
+                let now = Instant::now();
+                let mut t = s.in_free.max(now);
+                for &b in &buf[..n] {
+                    t += bt;
+                    s.incoming.push_back((t, b));
+                }
+                s.in_free = t;
+            }
+            Err(e) if e.kind() == ErrorKind::TimedOut => {}
+            Err(e) if e.kind() == ErrorKind::Interrupted => {}
+            Err(_) => return Some(SessionEnd::HostClosed),
+        }
+        None
     }
 
     fn boot(&mut self, s: &mut Session, now: Instant) {
