@@ -12,7 +12,8 @@ use std::thread;
 use std::time::Duration;
 use wireart::machine::serial::device::{Device, DeviceOptions, SessionEnd};
 use wireart::machine::serial::pty::Pty;
-use wireart::machine::serial::{program_from_text, wire_text, Protocol, Recorder};
+use wireart::machine::serial::{read_program, wire_text, Protocol, Recorder};
+use wireart::machine::Profile;
 
 /// A program as the grbl dialect writes it: comment block, header, marked steps, park, pause.
 fn grbl_program(steps: usize) -> String {
@@ -162,7 +163,7 @@ fn a_disconnect_is_resumed_from_the_journal() {
     let prog = dir.path().join("wire-01.gcode");
     std::fs::write(&prog, &text).unwrap();
     let journal = dir.path().join("job.journal");
-    let p = program_from_text(&text, 1, 1);
+    let p = read_program(&text, &Profile::load("grbl").unwrap(), 1, 1).unwrap();
     // Cut the link after the last line of bend 6 ran.
     let end6 = p.lines.iter().rposition(|l| l.step == Some(6)).unwrap();
     let n = p.lines[..=end6]

@@ -223,7 +223,8 @@ fn a_disconnect_resumes_and_forms_the_same_wire() {
     let (dir, prog) = setup("grbl");
     let text = std::fs::read_to_string(&prog).unwrap();
     // The link drops right after the last line of the third step ran.
-    let p = wireart::machine::serial::program_from_text(&text, 1, 1);
+    let profile = wireart::machine::Profile::load("grbl").unwrap();
+    let p = wireart::machine::serial::read_program(&text, &profile, 1, 1).unwrap();
     let end3 = p.lines.iter().rposition(|l| l.step == Some(3)).unwrap();
     let n = p.lines[..=end3]
         .iter()

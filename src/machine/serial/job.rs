@@ -8,8 +8,8 @@
 
 use super::host::{self, Item};
 use super::journal::{self, Header, Journal, Loaded, ProgramRef, ResumePlan};
-use super::{program_from_text, Protocol, SerialError};
-use crate::machine::dialect::{self, ParseError};
+use super::{read_program, Protocol, SerialError};
+use crate::machine::dialect::ParseError;
 use crate::machine::profile::Profile;
 use crate::machine::program::Program;
 use crate::machine::sim::{simulate_text, SimError, SimOptions};
@@ -121,9 +121,8 @@ impl StreamJob {
         };
         let paths = program_paths(req, resumed.as_ref())?;
         let texts = read_all(&paths)?;
-        let programs = numbered(&paths, &texts);
+        let programs = numbered(&paths, &texts, profile)?;
         let items = host::job_items(&programs, protocol).map_err(JobError::Program)?;
-        check_dialect(&paths, &texts, profile)?;
         let journal_path = journal_path(req, &paths);
         let acked: &[usize] = match &resumed {
             Some(l) => {
@@ -252,8 +251,14 @@ fn read_all(paths: &[PathBuf]) -> Result<Vec<String>, JobError> {
         .collect()
 }
 
-/// Each program with its wire number and step numbers, named by its file name.
-fn numbered(paths: &[PathBuf], texts: &[String]) -> Vec<(String, Program)> {
+/// Each program with its wire number and the bend step of each line, derived from its commands
+/// as the profile's firmware reads them ([`read_program`]), named by its file name. The first
+/// command the dialect refuses is the error: the firmware would refuse it too.
+fn numbered(
+    paths: &[PathBuf],
+    texts: &[String],
+    profile: &Profile,
+) -> Result<Vec<(String, Program)>, JobError> {
     let count = paths.len();
     paths
         .iter()
@@ -264,20 +269,14 @@ fn numbered(paths: &[PathBuf], texts: &[String]) -> Vec<(String, Program)> {
                 .file_name()
                 .map(|n| n.to_string_lossy().to_string())
                 .unwrap_or_else(|| p.display().to_string());
-            (name, program_from_text(t, i + 1, count))
+            let program =
+                read_program(t, profile, i + 1, count).map_err(|source| JobError::Dialect {
+                    path: p.clone(),
+                    source,
+                })?;
+            Ok((name, program))
         })
         .collect()
-}
-
-/// The profile's dialect, as the firmware parses it: every command must be one it accepts.
-fn check_dialect(paths: &[PathBuf], texts: &[String], profile: &Profile) -> Result<(), JobError> {
-    for (p, t) in paths.iter().zip(texts) {
-        dialect::parse(t, profile).map_err(|source| JobError::Dialect {
-            path: p.clone(),
-            source,
-        })?;
-    }
-    Ok(())
 }
 
 /// The journal: the resumed one, the one asked for, or beside the first program.

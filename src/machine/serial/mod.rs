@@ -26,7 +26,7 @@ pub mod marlin;
 pub mod pty;
 mod read;
 
-pub use read::{program_from_text, read_program};
+pub use read::read_program;
 
 use std::fmt;
 use std::str::FromStr;

@@ -10,11 +10,7 @@
 //! `bend K of N`). The program's comments do not matter, so a program whose comments were
 //! removed gets the same step numbers. Two feed-only steps in a row read as one (the commands
 //! are the same as one feed split in two); bend plans have only one, the last.
-//!
-//! [`program_from_text`] reads the steps from the emitter's marks instead, for a program whose
-//! profile is not known.
 
-use super::{is_pause, is_program_end, wire_text, Protocol};
 use crate::machine::dialect::{MachineOp, Move, ParseError, Parser};
 use crate::machine::profile::Profile;
 use crate::machine::program::{Program, ProgramLine};
@@ -164,55 +160,6 @@ fn step_of_lines(kinds: &[Kind]) -> Vec<Option<usize>> {
     out
 }
 
-/// Read a program file's text back into a [`Program`] when its profile is not known,
-/// recovering its bend steps from the step marks the dialect writes: a comment `bend K of N...` or `step K of N...` opens the next step,
-/// a comment `park` (or a pause or program end) closes the last one. `wire` and `wire_count`
-/// come from a `wire W of M` comment when there is one.
-pub fn program_from_text(text: &str, wire: usize, wire_count: usize) -> Program {
-    let mut lines = Vec::new();
-    let mut step: Option<usize> = None;
-    let mut steps = 0usize;
-    let (mut w, mut wc) = (wire, wire_count);
-    for raw in text.lines() {
-        let line = raw.trim_end_matches('\r');
-        let comment = comment_text(line).to_ascii_lowercase();
-        let cmd = wire_text(line, Protocol::Grbl);
-        if !comment.is_empty() {
-            let words = comment_words(&comment);
-            for k in 0..words.len().saturating_sub(3) {
-                if matches!(words[k], "bend" | "step")
-                    && words[k + 1].parse::<usize>().is_ok()
-                    && words[k + 2] == "of"
-                    && words[k + 3].parse::<usize>().is_ok()
-                    && cmd.is_empty()
-                {
-                    steps += 1;
-                    step = Some(steps);
-                    break;
-                }
-                if let Some(x) = wire_at(&words, k) {
-                    (w, wc) = x;
-                }
-            }
-            if cmd.is_empty() && words.first() == Some(&"park") {
-                step = None;
-            }
-        }
-        if is_pause(&cmd) || is_program_end(&cmd) {
-            step = None;
-        }
-        lines.push(ProgramLine {
-            text: line.to_string(),
-            step,
-        });
-    }
-    Program {
-        wire: w,
-        wire_count: wc,
-        lines,
-    }
-}
-
 /// The comment part of a line (`;...` or `(...)`), without its delimiters.
 fn comment_text(line: &str) -> String {
     let mut out = String::new();
@@ -256,34 +203,7 @@ mod tests {
     use super::*;
     use crate::bend::plan::{Step, WirePlan};
     use crate::machine::dialect::emit;
-
-    #[test]
-    fn steps_are_recovered_from_the_marks() {
-        let text = "; wireart program: wire 2 of 3\nG21\nG91\n; bend 1 of 2: feed 10\nG1 X10\nG1 Z30\n; step 2 of 3: feed 5 roll 0\nG1 X5\n; bend 2 of 2: feed 3\nG1 X3 ; last\n; park\nG1 Y-90\nM0\nM2\n";
-        let p = program_from_text(text, 1, 1);
-        assert_eq!((p.wire, p.wire_count), (2, 3));
-        let steps: Vec<Option<usize>> = p.lines.iter().map(|l| l.step).collect();
-        assert_eq!(
-            steps,
-            vec![
-                None,
-                None,
-                None,
-                Some(1),
-                Some(1),
-                Some(1),
-                Some(2),
-                Some(2),
-                Some(3),
-                Some(3),
-                None,
-                None,
-                None,
-                None
-            ]
-        );
-        assert_eq!(p.to_text(), text);
-    }
+    use crate::machine::serial::{wire_text, Protocol};
 
     fn wire(steps: &[(f64, f64, f64, f64)]) -> WirePlan {
         WirePlan {
