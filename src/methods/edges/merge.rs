@@ -196,6 +196,152 @@ fn merge_planes(a: &[PlaneEntry], b: &[PlaneEntry]) -> Vec<PlaneEntry> {
     out
 }
 
+/// Vertex -> shared edge incidences of the `shared` edges, sorted by vertex, into `sv`.
+fn shared_incidences(topo: &EdgeTopo, shared: &[u32], sv: &mut Vec<(u32, u32)>) {
+    sv.clear();
+    for &e in shared {
+        let [x, y] = topo.edges[e as usize];
+        sv.push((x, e));
+        sv.push((y, e));
+    }
+    sv.sort_unstable();
+}
+
+/// Constraint 3: the `n_shared` shared edges (incidences `sv`) form one continuous chain.
+fn check_chain(topo: &EdgeTopo, sv: &[(u32, u32)], n_shared: usize) -> Result<(), Refusal> {
+    // One continuous chain — every vertex has degree ≤ 2 in the shared
+    // edges, and a walk from an end (or anywhere on a cycle) visits every shared edge.
+    let mut ends = Vec::new();
+    let mut i = 0;
+    while i < sv.len() {
+        let mut j = i + 1;
+        while j < sv.len() && sv[j].0 == sv[i].0 {
+            j += 1;
+        }
+        match j - i {
+            1 => ends.push(sv[i].0),
+            2 => {}
+            _ => return Err(Refusal::NotChain),
+        }
+        i = j;
+    }
+    if !(ends.is_empty() || ends.len() == 2) {
+        return Err(Refusal::NotChain);
+    }
+    let start = ends.first().copied().unwrap_or(sv[0].0);
+    if walk_chain(topo, sv, start, n_shared) != n_shared {
+        return Err(Refusal::NotChain);
+    }
+    Ok(())
+}
+
+/// Walk the shared edges (incidences `sv`) from `start` until the walk ends, closes, or
+/// exceeds `n_shared` edges; returns the number of edges walked.
+fn walk_chain(topo: &EdgeTopo, sv: &[(u32, u32)], start: u32, n_shared: usize) -> usize {
+    let inc = |v: u32| -> &[(u32, u32)] {
+        let lo = sv.partition_point(|x| x.0 < v);
+        let hi = sv.partition_point(|x| x.0 <= v);
+        &sv[lo..hi]
+    };
+    let (mut v, mut came) = (start, u32::MAX);
+    let mut walked = 0;
+    loop {
+        let next = inc(v).iter().find(|x| x.1 != came).map(|x| x.1);
+        let Some(e) = next else { break };
+        walked += 1;
+        if walked > n_shared {
+            break;
+        }
+        let [x, y] = topo.edges[e as usize];
+        v = if x == v { y } else { x };
+        came = e;
+        if v == start {
+            break;
+        }
+    }
+    walked
+}
+
+/// Constraint 4: regions `ra` and `rb` must not touch at a vertex off the shared chain
+/// (incidences `sv`).
+fn check_touch(ra: &Region, rb: &Region, sv: &[(u32, u32)]) -> Result<(), Refusal> {
+    let (small, big) = if ra.bverts.len() <= rb.bverts.len() {
+        (&ra.bverts, &rb.bverts)
+    } else {
+        (&rb.bverts, &ra.bverts)
+    };
+    for v in small.keys() {
+        if big.contains_key(v) && sv.binary_search_by(|x| x.0.cmp(v)).is_err() {
+            return Err(Refusal::Touch);
+        }
+    }
+    Ok(())
+}
+
+/// Constraint 2 and the merged boundary moments of `ra` ∪ `rb` (shared incidences `sv`);
+/// refuses a merged boundary of fewer than three vertices.
+fn merged_moments(
+    ra: &Region,
+    rb: &Region,
+    sv: &[(u32, u32)],
+    pos: &[Vec3],
+    critical: &[bool],
+) -> Result<Moments, Refusal> {
+    // A shared vertex counted in both
+    // regions is removed once; one left with no boundary edge is removed again.
+    let mut mom = Moments {
+        n: ra.mom.n + rb.mom.n,
+        s1: ra.mom.s1 + rb.mom.s1,
+        s2: ra.mom.s2 + rb.mom.s2,
+    };
+    let mut i = 0;
+    while i < sv.len() {
+        let v = sv[i].0;
+        let ds = if i + 1 < sv.len() && sv[i + 1].0 == v {
+            2
+        } else {
+            1
+        };
+        let after = ra.bverts.get(&v).copied().unwrap_or(0)
+            + rb.bverts.get(&v).copied().unwrap_or(0)
+            - 2 * ds;
+        let p = pos[v as usize];
+        if after == 0 {
+            if critical[v as usize] {
+                return Err(Refusal::Critical);
+            }
+            mom.add(&p, -2.0);
+        } else {
+            mom.add(&p, -1.0);
+        }
+        i += ds as usize;
+    }
+    if mom.n < 2.5 {
+        return Err(Refusal::Empty);
+    }
+    Ok(mom)
+}
+
+/// Eq. (1): the cost of merging `ra` and `rb` whose merged boundary has moments `mom`.
+fn plane_cost(ra: &Region, rb: &Region, mom: &Moments) -> f64 {
+    // Least-squares plane of the merged boundary vertices...
+    let mean = mom.s1 / mom.n;
+    let cov = mom.s2 / mom.n - mean * mean.transpose();
+    let mut n = smallest_eigenvector(&cov);
+    // ...oriented like the average triangle normal...
+    if n.dot(&(ra.nsum + rb.nsum)) < 0.0 {
+        n = -n;
+    }
+    let pf = [n.x, n.y, n.z, -n.dot(&mean)];
+    // ...and the area-weighted distance of every triangle plane to it.
+    let mut sum = 0.0;
+    for e in ra.planes.iter().chain(rb.planes.iter()) {
+        let d2: f64 = (0..4).map(|k| (pf[k] - e.p[k]).powi(2)).sum();
+        sum += e.w * d2.sqrt();
+    }
+    sum / (ra.area + rb.area)
+}
+
 impl State<'_> {
     /// Evaluate merging regions a and b: the cost of Eq. (1) and the merged boundary moments,
     /// or the constraint that forbids it.
@@ -206,118 +352,12 @@ impl State<'_> {
         if shared.iter().any(|&e| self.user[e as usize]) {
             return Err(Refusal::UserEdge);
         }
-        // Vertex -> shared edge incidences, sorted by vertex.
         let sv = &mut self.scratch;
-        sv.clear();
-        for &e in shared {
-            let [x, y] = self.topo.edges[e as usize];
-            sv.push((x, e));
-            sv.push((y, e));
-        }
-        sv.sort_unstable();
-        // Constraint 3: one continuous chain — every vertex has degree ≤ 2 in the shared
-        // edges, and a walk from an end (or anywhere on a cycle) visits every shared edge.
-        let mut ends = Vec::new();
-        let mut i = 0;
-        while i < sv.len() {
-            let mut j = i + 1;
-            while j < sv.len() && sv[j].0 == sv[i].0 {
-                j += 1;
-            }
-            match j - i {
-                1 => ends.push(sv[i].0),
-                2 => {}
-                _ => return Err(Refusal::NotChain),
-            }
-            i = j;
-        }
-        if !(ends.is_empty() || ends.len() == 2) {
-            return Err(Refusal::NotChain);
-        }
-        let start = ends.first().copied().unwrap_or(sv[0].0);
-        let inc = |v: u32| -> &[(u32, u32)] {
-            let lo = sv.partition_point(|x| x.0 < v);
-            let hi = sv.partition_point(|x| x.0 <= v);
-            &sv[lo..hi]
-        };
-        let (mut v, mut came) = (start, u32::MAX);
-        let mut walked = 0;
-        loop {
-            let next = inc(v).iter().find(|x| x.1 != came).map(|x| x.1);
-            let Some(e) = next else { break };
-            walked += 1;
-            if walked > shared.len() {
-                break;
-            }
-            let [x, y] = self.topo.edges[e as usize];
-            v = if x == v { y } else { x };
-            came = e;
-            if v == start {
-                break;
-            }
-        }
-        if walked != shared.len() {
-            return Err(Refusal::NotChain);
-        }
-        // Constraint 4: touching at a vertex off the shared chain.
-        let (small, big) = if ra.bverts.len() <= rb.bverts.len() {
-            (&ra.bverts, &rb.bverts)
-        } else {
-            (&rb.bverts, &ra.bverts)
-        };
-        for v in small.keys() {
-            if big.contains_key(v) && sv.binary_search_by(|x| x.0.cmp(v)).is_err() {
-                return Err(Refusal::Touch);
-            }
-        }
-        // Constraint 2 and the merged boundary moments: a shared vertex counted in both
-        // regions is removed once; one left with no boundary edge is removed again.
-        let mut mom = Moments {
-            n: ra.mom.n + rb.mom.n,
-            s1: ra.mom.s1 + rb.mom.s1,
-            s2: ra.mom.s2 + rb.mom.s2,
-        };
-        let mut i = 0;
-        while i < sv.len() {
-            let v = sv[i].0;
-            let ds = if i + 1 < sv.len() && sv[i + 1].0 == v {
-                2
-            } else {
-                1
-            };
-            let after = ra.bverts.get(&v).copied().unwrap_or(0)
-                + rb.bverts.get(&v).copied().unwrap_or(0)
-                - 2 * ds;
-            let p = self.pos[v as usize];
-            if after == 0 {
-                if self.critical[v as usize] {
-                    return Err(Refusal::Critical);
-                }
-                mom.add(&p, -2.0);
-            } else {
-                mom.add(&p, -1.0);
-            }
-            i += ds as usize;
-        }
-        if mom.n < 2.5 {
-            return Err(Refusal::Empty);
-        }
-        // Eq. (1): least-squares plane of the merged boundary vertices...
-        let mean = mom.s1 / mom.n;
-        let cov = mom.s2 / mom.n - mean * mean.transpose();
-        let mut n = smallest_eigenvector(&cov);
-        // ...oriented like the average triangle normal...
-        if n.dot(&(ra.nsum + rb.nsum)) < 0.0 {
-            n = -n;
-        }
-        let pf = [n.x, n.y, n.z, -n.dot(&mean)];
-        // ...and the area-weighted distance of every triangle plane to it.
-        let mut sum = 0.0;
-        for e in ra.planes.iter().chain(rb.planes.iter()) {
-            let d2: f64 = (0..4).map(|k| (pf[k] - e.p[k]).powi(2)).sum();
-            sum += e.w * d2.sqrt();
-        }
-        Ok((sum / (ra.area + rb.area), mom))
+        shared_incidences(self.topo, shared, sv);
+        check_chain(self.topo, sv, shared.len())?;
+        check_touch(ra, rb, sv)?;
+        let mom = merged_moments(ra, rb, sv, &self.pos, self.critical)?;
+        Ok((plane_cost(ra, rb, &mom), mom))
     }
 
     fn merge(&mut self, a: u32, b: u32, mom: Moments, label: &mut [u32]) -> u32 {
@@ -375,58 +415,53 @@ impl State<'_> {
     }
 }
 
-/// Merge the triangles of `mesh` into regions (see the module docs). `critical` and
-/// `user_edge` are per-vertex and per-edge flags; merging stops at `target_regions` regions
-/// (0: only when no pair may merge).
-pub fn merge_regions(
-    mesh: &Mesh,
-    topo: &EdgeTopo,
-    critical: &[bool],
-    user_edge: &[bool],
-    target_regions: usize,
-    progress: &dyn Progress,
-) -> Regions {
-    let nt = mesh.triangles.len();
+/// Vertex positions centred on the bounding box of `mesh` and divided by its diagonal, so
+/// plane offsets `d` are scale-free.
+fn normalised_positions(mesh: &Mesh) -> Vec<Vec3> {
     let (center, scale) = match mesh.bbox() {
         Some(b) if b.diagonal() > 0.0 => (b.center(), 1.0 / b.diagonal()),
         _ => (Point3::origin(), 1.0),
     };
-    let pos: Vec<Vec3> = mesh.vertices.iter().map(|p| (p - center) * scale).collect();
-    // One region per triangle: its plane, area, normal and boundary (its three vertices).
-    let mut regions: Vec<Region> = Vec::with_capacity(nt);
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        let [a, b, c] = tri.map(|v| pos[v]);
-        let cr = (b - a).cross(&(c - a));
-        let area = 0.5 * cr.norm();
-        let n = if area > 0.0 {
-            cr.normalize()
-        } else {
-            Vec3::z()
-        };
-        let p = [n.x, n.y, n.z, -n.dot(&a)];
-        let mut mom = Moments::default();
-        let mut bverts = IdMap::default();
-        for (v, q) in tri.iter().zip([a, b, c]) {
-            mom.add(&q, 1.0);
-            bverts.insert(*v as u32, 2);
-        }
-        let _ = t;
-        regions.push(Region {
-            tris: vec![t as u32],
-            planes: vec![PlaneEntry {
-                key: p.map(|x| (x * KEY_SCALE).round() as i64),
-                p,
-                w: area,
-            }],
-            area,
-            nsum: cr * 0.5,
-            mom,
-            bverts,
-            adj: BTreeMap::new(),
-            version: 0,
-            alive: true,
-        });
+    mesh.vertices.iter().map(|p| (p - center) * scale).collect()
+}
+
+/// The one-triangle region of triangle `t` (vertices `tri`): its plane, area, normal and
+/// boundary (its three vertices).
+fn triangle_region(t: usize, tri: &[usize; 3], pos: &[Vec3]) -> Region {
+    let [a, b, c] = tri.map(|v| pos[v]);
+    let cr = (b - a).cross(&(c - a));
+    let area = 0.5 * cr.norm();
+    let n = if area > 0.0 {
+        cr.normalize()
+    } else {
+        Vec3::z()
+    };
+    let p = [n.x, n.y, n.z, -n.dot(&a)];
+    let mut mom = Moments::default();
+    let mut bverts = IdMap::default();
+    for (v, q) in tri.iter().zip([a, b, c]) {
+        mom.add(&q, 1.0);
+        bverts.insert(*v as u32, 2);
     }
+    Region {
+        tris: vec![t as u32],
+        planes: vec![PlaneEntry {
+            key: p.map(|x| (x * KEY_SCALE).round() as i64),
+            p,
+            w: area,
+        }],
+        area,
+        nsum: cr * 0.5,
+        mom,
+        bverts,
+        adj: BTreeMap::new(),
+        version: 0,
+        alive: true,
+    }
+}
+
+/// Record every interior edge of `topo` as shared between its two triangles' regions.
+fn link_neighbours(regions: &mut [Region], topo: &EdgeTopo) {
     for (e, &[t0, t1]) in topo.edge_tris.iter().enumerate() {
         if t1 != NONE {
             regions[t0 as usize]
@@ -441,6 +476,100 @@ pub fn merge_regions(
                 .push(e as u32);
         }
     }
+}
+
+/// Region numbers renumbered 0.. in order of first triangle: (count, region of every
+/// triangle).
+fn renumber(label: &[u32]) -> (usize, Vec<u32>) {
+    let mut map: HashMap<u32, u32> = HashMap::new();
+    let region_of_tri: Vec<u32> = label
+        .iter()
+        .map(|&l| {
+            let k = map.len() as u32;
+            *map.entry(l).or_insert(k)
+        })
+        .collect();
+    (map.len(), region_of_tri)
+}
+
+impl State<'_> {
+    /// Evaluate pair (a, b) and push it on `heap` with the regions' current versions, or
+    /// count the refusal in `refused`.
+    fn push_pair(
+        &mut self,
+        a: u32,
+        b: u32,
+        heap: &mut BinaryHeap<PairCandidate>,
+        refused: &mut [usize; 5],
+    ) {
+        match self.eval(a, b) {
+            Ok((cost, _)) => heap.push(PairCandidate {
+                cost,
+                a,
+                b,
+                va: self.regions[a as usize].version,
+                vb: self.regions[b as usize].version,
+            }),
+            Err(r) => refused[r as usize] += 1,
+        }
+    }
+
+    /// Pop pairs from `heap` and merge them (dropping stale ones), re-evaluating the merged
+    /// region's pairs, until `target_regions` of `live` regions remain or the heap is empty;
+    /// returns the number of merges.
+    fn run_merges(
+        &mut self,
+        heap: &mut BinaryHeap<PairCandidate>,
+        refused: &mut [usize; 5],
+        label: &mut [u32],
+        target_regions: usize,
+        progress: &dyn Progress,
+    ) -> usize {
+        let mut live = label.len();
+        let mut merges = 0;
+        while live > target_regions.max(1) {
+            let Some(c) = heap.pop() else { break };
+            let (ra, rb) = (&self.regions[c.a as usize], &self.regions[c.b as usize]);
+            if !ra.alive || !rb.alive || ra.version != c.va || rb.version != c.vb {
+                continue;
+            }
+            let Ok((_, mom)) = self.eval(c.a, c.b) else {
+                continue;
+            };
+            let x = self.merge(c.a, c.b, mom, label);
+            live -= 1;
+            merges += 1;
+            if merges % 256 == 0 {
+                progress.set(merges as u64);
+            }
+            let nbrs: Vec<u32> = self.regions[x as usize].adj.keys().copied().collect();
+            for y in nbrs {
+                self.push_pair(x.min(y), x.max(y), heap, refused);
+            }
+        }
+        merges
+    }
+}
+
+/// Merge the triangles of `mesh` into regions (see the module docs). `critical` and
+/// `user_edge` are per-vertex and per-edge flags; merging stops at `target_regions` regions
+/// (0: only when no pair may merge).
+pub fn merge_regions(
+    mesh: &Mesh,
+    topo: &EdgeTopo,
+    critical: &[bool],
+    user_edge: &[bool],
+    target_regions: usize,
+    progress: &dyn Progress,
+) -> Regions {
+    let nt = mesh.triangles.len();
+    let pos = normalised_positions(mesh);
+    // One region per triangle.
+    let mut regions: Vec<Region> = Vec::with_capacity(nt);
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        regions.push(triangle_region(t, tri, &pos));
+    }
+    link_neighbours(&mut regions, topo);
     let mut st = State {
         topo,
         pos,
@@ -452,6 +581,7 @@ pub fn merge_regions(
     };
     let mut refused = [0usize; 5];
     let mut heap = BinaryHeap::new();
+    // Every adjacent pair, with all versions still 0.
     for a in 0..nt as u32 {
         let nbrs: Vec<u32> = st.regions[a as usize]
             .adj
@@ -460,65 +590,23 @@ pub fn merge_regions(
             .filter(|&b| b > a)
             .collect();
         for b in nbrs {
-            match st.eval(a, b) {
-                Ok((cost, _)) => heap.push(PairCandidate {
-                    cost,
-                    a,
-                    b,
-                    va: 0,
-                    vb: 0,
-                }),
-                Err(r) => refused[r as usize] += 1,
-            }
+            st.push_pair(a, b, &mut heap, &mut refused);
         }
     }
     let mut label: Vec<u32> = (0..nt as u32).collect();
-    let mut live = nt;
-    let mut merges = 0;
     let total = nt.saturating_sub(target_regions) as u64;
     progress.start("merging", total);
-    while live > target_regions.max(1) {
-        let Some(c) = heap.pop() else { break };
-        let (ra, rb) = (&st.regions[c.a as usize], &st.regions[c.b as usize]);
-        if !ra.alive || !rb.alive || ra.version != c.va || rb.version != c.vb {
-            continue;
-        }
-        let Ok((_, mom)) = st.eval(c.a, c.b) else {
-            continue;
-        };
-        let x = st.merge(c.a, c.b, mom, &mut label);
-        live -= 1;
-        merges += 1;
-        if merges % 256 == 0 {
-            progress.set(merges as u64);
-        }
-        let nbrs: Vec<u32> = st.regions[x as usize].adj.keys().copied().collect();
-        for y in nbrs {
-            let (a, b) = (x.min(y), x.max(y));
-            match st.eval(a, b) {
-                Ok((cost, _)) => heap.push(PairCandidate {
-                    cost,
-                    a,
-                    b,
-                    va: st.regions[a as usize].version,
-                    vb: st.regions[b as usize].version,
-                }),
-                Err(r) => refused[r as usize] += 1,
-            }
-        }
-    }
+    let merges = st.run_merges(
+        &mut heap,
+        &mut refused,
+        &mut label,
+        target_regions,
+        progress,
+    );
     progress.finish();
-    // Renumber regions by first triangle.
-    let mut map: HashMap<u32, u32> = HashMap::new();
-    let region_of_tri: Vec<u32> = label
-        .iter()
-        .map(|&l| {
-            let k = map.len() as u32;
-            *map.entry(l).or_insert(k)
-        })
-        .collect();
+    let (count, region_of_tri) = renumber(&label);
     Regions {
-        count: map.len(),
+        count,
         region_of_tri,
         retained: st.retained,
         merges,

@@ -175,16 +175,7 @@ fn orient(
 /// Step 4: split pinch vertices (of the first `nv`): every extra fan of triangles around a
 /// vertex, joined through edges incident to it, gets its own copy of the vertex.
 fn split_pinches(out: &mut Mesh, nv: usize, rep: &mut RepairReport) {
-    let nt = out.triangles.len();
-    // Union the triangles around each vertex across its edges.
     let topo = EdgeTopo::new(out).expect("orientation keeps edges manifold");
-    let mut fan = UnionFind::new(nt);
-    for e in 0..topo.edges.len() {
-        let [t0, t1] = topo.edge_tris[e];
-        if t1 != NONE {
-            fan.union(t0 as usize, t1 as usize);
-        }
-    }
     let mut new_vertices = out.vertices.clone();
     for v in 0..nv {
         let ts = topo.vertex_tris(v);
