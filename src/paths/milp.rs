@@ -86,37 +86,75 @@ struct Model {
 /// Local index of the dummy depot.
 const DEPOT: usize = usize::MAX;
 
-/// Build the model of one component: `hs` are its half-edges (sorted).
-fn build_model(net: &WireNetwork, geo: &Geometry, hs: &[usize], mu: f64, cuts: bool) -> Model {
-    let n = hs.len() / 2;
-    let l = (2 * n + 1) as f64;
-    let k_min = 2.0;
-    let local: HashMap<usize, usize> = hs.iter().enumerate().map(|(i, &h)| (h, i)).collect();
-    let mut vars = ProblemVariables::new();
-    let mut arcs: Vec<(usize, usize, Variable)> = Vec::new();
-    // Depot arcs.
-    let mut from_depot = Vec::with_capacity(hs.len());
-    let mut to_depot = Vec::with_capacity(hs.len());
-    for i in 0..hs.len() {
-        let a = vars.add(variable().binary());
-        arcs.push((DEPOT, i, a));
-        from_depot.push(a);
-        let b = vars.add(variable().binary());
-        arcs.push((i, DEPOT, b));
-        to_depot.push(b);
+/// Binary arc variable vectors, each arc also recorded in `arcs` as (from, to, var).
+struct ArcBuilder<'a> {
+    vars: &'a mut ProblemVariables,
+    arcs: &'a mut Vec<(usize, usize, Variable)>,
+}
+
+impl ArcBuilder<'_> {
+    /// A new binary arc variable from `i` to `j`.
+    fn arc(&mut self, i: usize, j: usize) -> Variable {
+        let x = self.vars.add(variable().binary());
+        self.arcs.push((i, j, x));
+        x
     }
-    // (9) curve arcs, both directions.
-    let mut curve_arcs = Vec::with_capacity(n);
-    for i in (0..hs.len()).step_by(2) {
-        let (p, q) = (i, i + 1);
-        debug_assert_eq!(hs[p] ^ 1, hs[q]);
-        let a = vars.add(variable().binary());
-        arcs.push((p, q, a));
-        let b = vars.add(variable().binary());
-        arcs.push((q, p, b));
-        curve_arcs.push((a, b));
+
+    /// Depot arcs of the `m` endpoints: (from the depot, to the depot) per endpoint.
+    fn depot_arcs(&mut self, m: usize) -> (Vec<Variable>, Vec<Variable>) {
+        let mut from_depot = Vec::with_capacity(m);
+        let mut to_depot = Vec::with_capacity(m);
+        for i in 0..m {
+            from_depot.push(self.arc(DEPOT, i));
+            to_depot.push(self.arc(i, DEPOT));
+        }
+        (from_depot, to_depot)
     }
-    // (10) transitions only between endpoints of different curves at the same node.
+
+    /// (9) curve arcs, both directions, per curve of the (sorted) half-edges `hs`.
+    fn curve_arcs(&mut self, hs: &[usize]) -> Vec<(Variable, Variable)> {
+        let mut curve_arcs = Vec::with_capacity(hs.len() / 2);
+        for i in (0..hs.len()).step_by(2) {
+            let (p, q) = (i, i + 1);
+            debug_assert_eq!(hs[p] ^ 1, hs[q]);
+            let a = self.arc(p, q);
+            let b = self.arc(q, p);
+            curve_arcs.push((a, b));
+        }
+        curve_arcs
+    }
+
+    /// (10) transitions only between endpoints of different curves at the same node, in node
+    /// order: (from, to, var, weight).
+    fn transition_arcs(
+        &mut self,
+        geo: &Geometry,
+        hs: &[usize],
+        at_node: &HashMap<usize, Vec<usize>>,
+        mu: f64,
+    ) -> Vec<(usize, usize, Variable, f64)> {
+        let mut nodes: Vec<usize> = at_node.keys().copied().collect();
+        nodes.sort_unstable();
+        let mut trans: Vec<(usize, usize, Variable, f64)> = Vec::new();
+        for v in nodes {
+            let ends = &at_node[&v];
+            for &i in ends {
+                for &j in ends {
+                    if i != j && hs[i] / 2 != hs[j] / 2 {
+                        // w_ij = d_ij + mu (1 + cos a_ij) / 2, d_ij = 0 at a shared node.
+                        let w = mu * geo.cost(hs[i], hs[j]);
+                        let x = self.arc(i, j);
+                        trans.push((i, j, x, w));
+                    }
+                }
+            }
+        }
+        trans
+    }
+}
+
+/// Local endpoint indices of the half-edges `hs`, grouped by network node.
+fn ends_at_nodes(net: &WireNetwork, hs: &[usize]) -> HashMap<usize, Vec<usize>> {
     let mut at_node: HashMap<usize, Vec<usize>> = HashMap::new();
     for (i, &h) in hs.iter().enumerate() {
         at_node
@@ -124,55 +162,42 @@ fn build_model(net: &WireNetwork, geo: &Geometry, hs: &[usize], mu: f64, cuts: b
             .or_default()
             .push(i);
     }
-    let mut nodes: Vec<usize> = at_node.keys().copied().collect();
-    nodes.sort_unstable();
-    let mut trans: Vec<(usize, usize, Variable, f64)> = Vec::new();
-    for v in nodes {
-        let ends = &at_node[&v];
-        for &i in ends {
-            for &j in ends {
-                if i != j && hs[i] / 2 != hs[j] / 2 {
-                    // w_ij = d_ij + mu (1 + cos a_ij) / 2, d_ij = 0 at a shared node.
-                    let w = mu * geo.cost(hs[i], hs[j]);
-                    let x = vars.add(variable().binary());
-                    arcs.push((i, j, x));
-                    trans.push((i, j, x, w));
-                }
-            }
-        }
-    }
-    let w_max = trans.iter().map(|t| t.3).fold(0.0, f64::max);
-    let xi = (n as f64 + 1.0) * w_max + 1.0;
-    // Order variables.
-    let u: Vec<Variable> = (0..hs.len())
-        .map(|_| vars.add(variable().min(1.0).max(l)))
-        .collect();
-    let _ = &local;
+    at_node
+}
 
-    // (3) objective.
+/// (3) objective: `xi` per path plus the weights of the transitions taken.
+fn objective(from_depot: &[Variable], trans: &[(usize, usize, Variable, f64)]) -> Expression {
+    let n_curves = from_depot.len() / 2;
+    let w_max = trans.iter().map(|t| t.3).fold(0.0, f64::max);
+    let xi = (n_curves as f64 + 1.0) * w_max + 1.0;
     let mut objective = Expression::from(0.0);
-    for &x in &from_depot {
+    for &x in from_depot {
         objective += xi * x;
     }
-    for &(_, _, x, w) in &trans {
+    for &(_, _, x, w) in trans {
         if w != 0.0 {
             objective += w * x;
         }
     }
-    let mut cons = Vec::new();
+    objective
+}
+
+/// (4) and (5) into `cons`; returns the arcs between endpoints by (from, to).
+fn degree_constraints(
+    cons: &mut Vec<good_lp::Constraint>,
+    from_depot: &[Variable],
+    to_depot: &[Variable],
+    arcs: &[(usize, usize, Variable)],
+) -> HashMap<(usize, usize), Variable> {
     // (4) as many paths leave the depot as return to it.
     let out_sum: Expression = from_depot.iter().map(|&x| Expression::from(x)).sum();
     let in_sum: Expression = to_depot.iter().map(|&x| Expression::from(x)).sum();
     cons.push((out_sum - in_sum).eq(0.0));
     // (5) one arc in and one arc out of every endpoint.
-    let mut ins: Vec<Expression> = (0..hs.len())
-        .map(|i| Expression::from(from_depot[i]))
-        .collect();
-    let mut outs: Vec<Expression> = (0..hs.len())
-        .map(|i| Expression::from(to_depot[i]))
-        .collect();
+    let mut ins: Vec<Expression> = from_depot.iter().map(|&x| Expression::from(x)).collect();
+    let mut outs: Vec<Expression> = to_depot.iter().map(|&x| Expression::from(x)).collect();
     let mut linked: HashMap<(usize, usize), Variable> = HashMap::new();
-    for &(i, j, x) in &arcs {
+    for &(i, j, x) in arcs {
         if i != DEPOT && j != DEPOT {
             outs[i] += x;
             ins[j] += x;
@@ -182,8 +207,22 @@ fn build_model(net: &WireNetwork, geo: &Geometry, hs: &[usize], mu: f64, cuts: b
     for e in ins.into_iter().chain(outs) {
         cons.push(e.eq(1.0));
     }
+    linked
+}
+
+/// (6)–(8) and the lifted MTZ constraints into `cons`, with order variables `u` and
+/// `l = L = 2n + 1`.
+fn order_constraints(
+    cons: &mut Vec<good_lp::Constraint>,
+    u: &[Variable],
+    from_depot: &[Variable],
+    to_depot: &[Variable],
+    linked: &HashMap<(usize, usize), Variable>,
+    l: f64,
+) {
+    let k_min = 2.0;
     // (6)–(8) Kara–Bektas bounds on the first and last endpoint of each tour.
-    for i in 0..hs.len() {
+    for i in 0..u.len() {
         cons.push((u[i] + (l - 2.0) * from_depot[i] - to_depot[i]).leq(l - 1.0));
         cons.push((u[i] + from_depot[i] + (2.0 - k_min) * to_depot[i]).geq(2.0));
         cons.push((from_depot[i] + to_depot[i]).leq(1.0));
@@ -198,29 +237,63 @@ fn build_model(net: &WireNetwork, geo: &Geometry, hs: &[usize], mu: f64, cuts: b
         }
         cons.push(e.leq(l - 1.0));
     }
+}
+
+/// Valid inequalities into `cons` (not in the paper; they change no feasible solution): at
+/// least `max(1, odd/2)` paths, and a path end at every odd node.
+fn cut_constraints(
+    cons: &mut Vec<good_lp::Constraint>,
+    geo: &Geometry,
+    at_node: &HashMap<usize, Vec<usize>>,
+    from_depot: &[Variable],
+    to_depot: &[Variable],
+) {
+    let deg = &geo.degree;
+    let mut odd = 0usize;
+    let mut node_list: Vec<(&usize, &Vec<usize>)> = at_node.iter().collect();
+    node_list.sort_unstable();
+    for (&v, ends) in node_list {
+        if deg[v] % 2 == 1 {
+            odd += 1;
+            let e: Expression = ends
+                .iter()
+                .map(|&i| Expression::from(from_depot[i]) + to_depot[i])
+                .sum();
+            cons.push(e.geq(1.0));
+        }
+    }
+    let k: Expression = from_depot.iter().map(|&x| Expression::from(x)).sum();
+    cons.push(k.geq((odd / 2).max(1) as f64));
+}
+
+/// Build the model of one component: `hs` are its half-edges (sorted).
+fn build_model(net: &WireNetwork, geo: &Geometry, hs: &[usize], mu: f64, cuts: bool) -> Model {
+    let n = hs.len() / 2;
+    let l = (2 * n + 1) as f64;
+    let mut vars = ProblemVariables::new();
+    let mut arcs: Vec<(usize, usize, Variable)> = Vec::new();
+    let at_node = ends_at_nodes(net, hs);
+    let mut builder = ArcBuilder {
+        vars: &mut vars,
+        arcs: &mut arcs,
+    };
+    let (from_depot, to_depot) = builder.depot_arcs(hs.len());
+    let curve_arcs = builder.curve_arcs(hs);
+    let trans = builder.transition_arcs(geo, hs, &at_node, mu);
+    // Order variables.
+    let u: Vec<Variable> = (0..hs.len())
+        .map(|_| vars.add(variable().min(1.0).max(l)))
+        .collect();
+    let objective = objective(&from_depot, &trans);
+    let mut cons = Vec::new();
+    let linked = degree_constraints(&mut cons, &from_depot, &to_depot, &arcs);
+    order_constraints(&mut cons, &u, &from_depot, &to_depot, &linked, l);
     // (9) both ends of a curve linked.
     for &(a, b) in &curve_arcs {
         cons.push((a + b).eq(1.0));
     }
     if cuts {
-        // Valid inequalities (not in the paper; they change no feasible solution): at least
-        // `max(1, odd/2)` paths, and a path end at every odd node.
-        let deg = &geo.degree;
-        let mut odd = 0usize;
-        let mut node_list: Vec<(&usize, &Vec<usize>)> = at_node.iter().collect();
-        node_list.sort_unstable();
-        for (&v, ends) in node_list {
-            if deg[v] % 2 == 1 {
-                odd += 1;
-                let e: Expression = ends
-                    .iter()
-                    .map(|&i| Expression::from(from_depot[i]) + to_depot[i])
-                    .sum();
-                cons.push(e.geq(1.0));
-            }
-        }
-        let k: Expression = from_depot.iter().map(|&x| Expression::from(x)).sum();
-        cons.push(k.geq((odd / 2).max(1) as f64));
+        cut_constraints(&mut cons, geo, &at_node, &from_depot, &to_depot);
     }
     let size = ModelSize {
         arcs: arcs.len(),
