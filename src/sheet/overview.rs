@@ -14,15 +14,9 @@ use svg::node::element::Rectangle;
 const MARGIN: f64 = 10.0;
 const TEXT: f64 = 3.0;
 
-/// The SVG pages of the overview.
-pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> Vec<String> {
-    let (pw, ph) = opts.paper.size_mm();
-    let content_w = pw - 2.0 * MARGIN;
-    let total_cut: f64 = plan.wires.iter().map(|w| w.cut_length_mm).sum();
-    let total_dev: f64 = plan.wires.iter().map(|w| w.developed_length_mm).sum();
-    let total_bends: usize = plan.wires.iter().map(bend_count).sum();
-
-    let cols = vec![
+/// The parts list columns for a content width of `content_w` mm.
+fn parts_columns(content_w: f64) -> Vec<Column> {
+    vec![
         Column {
             title: "wire".into(),
             width: 14.0,
@@ -53,7 +47,17 @@ pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> V
             width: content_w - 102.0,
             right: false,
         },
-    ];
+    ]
+}
+
+/// The parts list rows: one per wire, then the totals row (`total_cut`, `total_dev` mm).
+fn parts_cells(
+    plan: &BendPlan,
+    jn: &Junctions,
+    total_cut: f64,
+    total_dev: f64,
+) -> Vec<Vec<String>> {
+    let total_bends: usize = plan.wires.iter().map(bend_count).sum();
     let mut cells: Vec<Vec<String>> = plan
         .wires
         .iter()
@@ -79,6 +83,76 @@ pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> V
         total_bends.to_string(),
         format!("{} junctions", jn.letters.len()),
     ]);
+    cells
+}
+
+/// The first page's summary lines (below the title at `y1`) and its two views, sized to
+/// leave room for a table of `rows` rows; returns the top of the table.
+fn first_page_head(
+    page: &mut Page,
+    plan: &BendPlan,
+    jn: &Junctions,
+    opts: &SheetOptions,
+    y1: f64,
+    total_cut: f64,
+    rows: f64,
+) -> f64 {
+    let (pw, ph) = opts.paper.size_mm();
+    let content_w = pw - 2.0 * MARGIN;
+    let mut parts = vec![
+        format!("{} wires", plan.wires.len()),
+        format!("total cut length {} mm", table::fixed(total_cut, 1)),
+        format!("profile {}", plan.profile),
+    ];
+    parts.extend(opts.wire_spec());
+    let l2 = parts.join(" · ");
+    page.text(
+        MARGIN,
+        y1 + 6.0,
+        TEXT,
+        Anchor::Start,
+        &clip_text(&l2, TEXT, content_w),
+    );
+    page.text(
+        MARGIN,
+        y1 + 11.0,
+        TEXT,
+        Anchor::Start,
+        &clip_text(&opts.source_name, TEXT, content_w),
+    );
+    let top = MARGIN + 20.0;
+    let table_h = ((rows + 1.0) * ROW_H).min((ph - 2.0 * MARGIN) * 0.35);
+    let views_h = ph - MARGIN - top - table_h - 6.0;
+    draw_views(page, plan, jn, Rect::new(MARGIN, top, content_w, views_h));
+    top + views_h + 6.0
+}
+
+/// Colour swatches in the colour column of the `n` table rows drawn in `rect`, from row
+/// `next` on (the totals row, past the `wires` wires, has none).
+fn colour_swatches(page: &mut Page, rect: Rect, next: usize, n: usize, wires: usize) {
+    for k in 0..n {
+        let i = next + k;
+        if i < wires {
+            page.add(
+                Rectangle::new()
+                    .set("x", super::page::num(rect.x + 14.0 + 1.0))
+                    .set("y", super::page::num(rect.y + ROW_H * (k + 1) as f64 + 1.0))
+                    .set("width", 12)
+                    .set("height", super::page::num(ROW_H - 2.0))
+                    .set("fill", colour(i)),
+            );
+        }
+    }
+}
+
+/// The SVG pages of the overview.
+pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> Vec<String> {
+    let (pw, ph) = opts.paper.size_mm();
+    let content_w = pw - 2.0 * MARGIN;
+    let total_cut: f64 = plan.wires.iter().map(|w| w.cut_length_mm).sum();
+    let total_dev: f64 = plan.wires.iter().map(|w| w.developed_length_mm).sum();
+    let cols = parts_columns(content_w);
+    let cells = parts_cells(plan, jn, total_cut, total_dev);
 
     let mut out = Vec::new();
     let mut next = 0;
@@ -97,55 +171,11 @@ pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> V
         );
         let mut top = MARGIN + 10.0;
         if pg == 1 {
-            let mut parts = vec![
-                format!("{} wires", plan.wires.len()),
-                format!("total cut length {} mm", table::fixed(total_cut, 1)),
-                format!("profile {}", plan.profile),
-            ];
-            parts.extend(opts.wire_spec());
-            let l2 = parts.join(" · ");
-            page.text(
-                MARGIN,
-                y1 + 6.0,
-                TEXT,
-                Anchor::Start,
-                &clip_text(&l2, TEXT, content_w),
-            );
-            page.text(
-                MARGIN,
-                y1 + 11.0,
-                TEXT,
-                Anchor::Start,
-                &clip_text(&opts.source_name, TEXT, content_w),
-            );
-            top = MARGIN + 20.0;
-            let rows = cells.len() as f64;
-            let table_h = ((rows + 1.0) * ROW_H).min((ph - 2.0 * MARGIN) * 0.35);
-            let views_h = ph - MARGIN - top - table_h - 6.0;
-            draw_views(
-                &mut page,
-                plan,
-                jn,
-                Rect::new(MARGIN, top, content_w, views_h),
-            );
-            top += views_h + 6.0;
+            top = first_page_head(&mut page, plan, jn, opts, y1, total_cut, cells.len() as f64);
         }
         let rect = Rect::new(MARGIN, top, content_w, ph - MARGIN - top);
         let n = table::draw(&mut page, rect, &cols, &cells[next..]);
-        // Colour swatches in the colour column.
-        for k in 0..n {
-            let i = next + k;
-            if i < plan.wires.len() {
-                page.add(
-                    Rectangle::new()
-                        .set("x", super::page::num(rect.x + 14.0 + 1.0))
-                        .set("y", super::page::num(rect.y + ROW_H * (k + 1) as f64 + 1.0))
-                        .set("width", 12)
-                        .set("height", super::page::num(ROW_H - 2.0))
-                        .set("fill", colour(i)),
-                );
-            }
-        }
+        colour_swatches(&mut page, rect, next, n, plan.wires.len());
         next += n;
         out.push(page.finish());
         if n == 0 {
