@@ -60,13 +60,10 @@ fn eval(q: &Quadric, p: &Point3) -> f64 {
         + q[9]
 }
 
-/// Decimate `mesh` to about `target` triangles (see the module docs).
-pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
-    let mut d = DynMesh::from_mesh(mesh);
-    let nv = d.pos.len();
-    // Step 1: quadrics.
-    let mut q = vec![[0.0f64; 10]; nv];
-    let diag = mesh.bbox().map_or(1.0, |b| b.diagonal());
+/// Step 1: the quadric of every vertex of `d` (`diag`: the bounding box diagonal, which
+/// floors the boundary weight).
+fn vertex_quadrics(d: &DynMesh, diag: f64) -> Vec<Quadric> {
+    let mut q = vec![[0.0f64; 10]; d.pos.len()];
     for t in 0..d.tris.len() {
         let nrm = d.tri_normal(t as u32);
         let area2 = nrm.norm();
@@ -93,45 +90,55 @@ pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
             }
         }
     }
-    // Step 2: candidates.
-    let mut version = vec![0u32; nv];
-    let mut heap = BinaryHeap::new();
-    // One entry per edge: the cheaper direction that keeps the boundary in place (a boundary
-    // vertex may only move along a boundary edge). In the heap order "greater" is cheaper.
-    // A candidate's `a` is the removed vertex r, its `b` the kept vertex s.
-    let push = |heap: &mut BinaryHeap<PairCandidate>,
-                q: &[Quadric],
-                d: &DynMesh,
-                v: &[u32],
-                a: u32,
-                b: u32| {
-        let boundary_edge = d.edge_tris(a, b).1 == 1;
-        let mut best: Option<PairCandidate> = None;
-        for (r, s) in [(a, b), (b, a)] {
-            if d.boundary[r as usize] && !boundary_edge {
-                continue;
-            }
-            let mut qs = q[r as usize];
-            add(&mut qs, &q[s as usize]);
-            let c = PairCandidate {
-                cost: eval(&qs, &d.pos[s as usize]).max(0.0),
-                a: r,
-                b: s,
-                va: v[r as usize],
-                vb: v[s as usize],
-            };
-            if best.as_ref().is_none_or(|b| c > *b) {
-                best = Some(c);
-            }
+    q
+}
+
+/// Step 2: push edge (a, b)'s candidate on `heap`: the cheaper direction that keeps the
+/// boundary in place (a boundary vertex may only move along a boundary edge). In the heap
+/// order "greater" is cheaper. A candidate's `a` is the removed vertex r, its `b` the kept
+/// vertex s; `v` are the vertex versions.
+fn push_candidate(
+    heap: &mut BinaryHeap<PairCandidate>,
+    q: &[Quadric],
+    d: &DynMesh,
+    v: &[u32],
+    a: u32,
+    b: u32,
+) {
+    let boundary_edge = d.edge_tris(a, b).1 == 1;
+    let mut best: Option<PairCandidate> = None;
+    for (r, s) in [(a, b), (b, a)] {
+        if d.boundary[r as usize] && !boundary_edge {
+            continue;
         }
-        if let Some(c) = best {
-            heap.push(c);
+        let mut qs = q[r as usize];
+        add(&mut qs, &q[s as usize]);
+        let c = PairCandidate {
+            cost: eval(&qs, &d.pos[s as usize]).max(0.0),
+            a: r,
+            b: s,
+            va: v[r as usize],
+            vb: v[s as usize],
+        };
+        if best.as_ref().is_none_or(|b| c > *b) {
+            best = Some(c);
         }
-    };
-    for (a, b) in d.edges() {
-        push(&mut heap, &q, &d, &version, a, b);
     }
-    // Step 3: collapse.
+    if let Some(c) = best {
+        heap.push(c);
+    }
+}
+
+/// Step 3: apply the cheapest valid collapse from `heap` (quadrics `q`, versions `version`)
+/// until `target` triangles remain or none is allowed.
+fn collapse_to(
+    d: &mut DynMesh,
+    q: &mut [Quadric],
+    version: &mut [u32],
+    heap: &mut BinaryHeap<PairCandidate>,
+    target: usize,
+    progress: &dyn Progress,
+) {
     let mut alive = d.tri_alive.iter().filter(|&&x| x).count();
     let start = alive;
     progress.start("decimating", (start.saturating_sub(target)) as u64);
@@ -160,11 +167,28 @@ pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
         version[s as usize] += 1;
         version[r as usize] += 1;
         for x in d.neighbours(s) {
-            push(&mut heap, &q, &d, &version, s, x);
+            push_candidate(heap, q, d, version, s, x);
         }
         progress.set((start - alive) as u64);
     }
     progress.finish();
+}
+
+/// Decimate `mesh` to about `target` triangles (see the module docs).
+pub fn decimate(mesh: &Mesh, target: usize, progress: &dyn Progress) -> Mesh {
+    let mut d = DynMesh::from_mesh(mesh);
+    let nv = d.pos.len();
+    // Step 1: quadrics.
+    let diag = mesh.bbox().map_or(1.0, |b| b.diagonal());
+    let mut q = vertex_quadrics(&d, diag);
+    // Step 2: candidates, one per edge.
+    let mut version = vec![0u32; nv];
+    let mut heap = BinaryHeap::new();
+    for (a, b) in d.edges() {
+        push_candidate(&mut heap, &q, &d, &version, a, b);
+    }
+    // Step 3: collapse.
+    collapse_to(&mut d, &mut q, &mut version, &mut heap, target, progress);
     d.to_mesh()
 }
 
