@@ -613,23 +613,20 @@ impl PathSet {
     }
 }
 
-/// Split a path longer than `max` into pieces of at most `max`: greedily as far as possible
-/// from the piece's start, at the farthest node (junction) within reach, else at the point at
-/// exactly `max` along the wire (inserted into the polyline when it falls inside a segment).
-fn split_path(path: WirePath, max: f64) -> Vec<WirePath> {
-    let total = path.length();
-    let eps = max * 1e-9;
-    if total <= max + eps {
-        return vec![path];
-    }
-    // Step 1: cumulative arc length per point.
-    let mut cum = Vec::with_capacity(path.points.len());
+/// Step 1 of [`split_path`]: cumulative arc length at every point of `points`.
+fn cumulative_lengths(points: &[Point3]) -> Vec<f64> {
+    let mut cum = Vec::with_capacity(points.len());
     cum.push(0.0);
-    for w in path.points.windows(2) {
+    for w in points.windows(2) {
         cum.push(cum[cum.len() - 1] + (w[1] - w[0]).norm());
     }
-    let node_s: Vec<f64> = path.nodes.iter().map(|pn| cum[pn.point]).collect();
-    // Step 2: cut positions, greedily.
+    cum
+}
+
+/// Step 2 of [`split_path`]: cut positions along a path of length `total` with nodes at arc
+/// lengths `node_s`, greedily: each piece ends at the farthest node within `max`, else at
+/// `max`. Starts with 0 and ends with `total`.
+fn cut_positions(node_s: &[f64], total: f64, max: f64, eps: f64) -> Vec<f64> {
     let mut cuts = vec![0.0];
     let mut start = 0.0;
     while total - start > max + eps {
@@ -644,7 +641,12 @@ fn split_path(path: WirePath, max: f64) -> Vec<WirePath> {
         start = cut;
     }
     cuts.push(total);
-    // Step 3: the arc span of every curve use, in walking order.
+    cuts
+}
+
+/// Step 3 of [`split_path`]: the arc span (curve use, from, to) of every curve use of `path`,
+/// in walking order (`node_s`: arc length of every path node, `total`: path length).
+fn curve_spans(path: &WirePath, node_s: &[f64], total: f64) -> Vec<(usize, f64, f64)> {
     let mut spans: Vec<(usize, f64, f64)> = Vec::new();
     let m = path.curves.len();
     if path.nodes.first().is_some_and(|pn| pn.point == 0) && path.nodes.len() == m + 1 {
@@ -659,65 +661,92 @@ fn split_path(path: WirePath, max: f64) -> Vec<WirePath> {
         }
         spans.push((0, node_s[node_s.len() - 1], total));
     }
-    // Step 4: build the pieces.
-    let point_at = |s: f64| -> (Point3, Option<usize>) {
-        let j = cum.partition_point(|&c| c < s - eps).min(cum.len() - 1);
-        if (cum[j] - s).abs() <= eps || j == 0 {
-            (path.points[j], Some(j))
-        } else {
-            let t = (s - cum[j - 1]) / (cum[j] - cum[j - 1]);
-            (
-                path.points[j - 1] + (path.points[j] - path.points[j - 1]) * t,
-                None,
-            )
-        }
-    };
-    let mut pieces = Vec::with_capacity(cuts.len() - 1);
-    for w in cuts.windows(2) {
-        let (s0, s1) = (w[0], w[1]);
-        let mut pts = Vec::new();
-        let mut idx_of: Vec<(usize, usize)> = Vec::new(); // (old point, new point)
-        let (p0, j0) = point_at(s0);
-        pts.push(p0);
-        if let Some(j) = j0 {
-            idx_of.push((j, 0));
-        }
-        for (i, &c) in cum.iter().enumerate() {
-            if c > s0 + eps && c < s1 - eps {
-                idx_of.push((i, pts.len()));
-                pts.push(path.points[i]);
-            }
-        }
-        let (p1, j1) = point_at(s1);
-        if let Some(j) = j1 {
-            idx_of.push((j, pts.len()));
-        }
-        pts.push(p1);
-        let nodes: Vec<PathNode> = path
-            .nodes
-            .iter()
-            .filter_map(|pn| {
-                idx_of
-                    .iter()
-                    .find(|(o, _)| *o == pn.point)
-                    .map(|&(_, n)| PathNode {
-                        node: pn.node,
-                        point: n,
-                    })
-            })
-            .collect();
-        let mut curves: Vec<CurveUse> = Vec::new();
-        for &(k, a, b) in &spans {
-            if b.min(s1) - a.max(s0) > eps && curves.last() != Some(&path.curves[k]) {
-                curves.push(path.curves[k]);
-            }
-        }
-        pieces.push(WirePath {
-            curves,
-            points: pts,
-            closed: false,
-            nodes,
-        });
+    spans
+}
+
+/// The point at arc length `s` of `path` (cumulative lengths `cum`), and its point index
+/// when it is an existing point (within `eps`).
+fn point_at(path: &WirePath, cum: &[f64], s: f64, eps: f64) -> (Point3, Option<usize>) {
+    let j = cum.partition_point(|&c| c < s - eps).min(cum.len() - 1);
+    if (cum[j] - s).abs() <= eps || j == 0 {
+        (path.points[j], Some(j))
+    } else {
+        let t = (s - cum[j - 1]) / (cum[j] - cum[j - 1]);
+        (
+            path.points[j - 1] + (path.points[j] - path.points[j - 1]) * t,
+            None,
+        )
     }
-    pieces
+}
+
+/// Step 4 of [`split_path`]: the piece of `path` between arc lengths `s0` and `s1`, with the
+/// nodes and curve uses (`spans`) it covers.
+fn path_piece(
+    path: &WirePath,
+    cum: &[f64],
+    spans: &[(usize, f64, f64)],
+    (s0, s1): (f64, f64),
+    eps: f64,
+) -> WirePath {
+    let mut pts = Vec::new();
+    let mut idx_of: Vec<(usize, usize)> = Vec::new(); // (old point, new point)
+    let (p0, j0) = point_at(path, cum, s0, eps);
+    pts.push(p0);
+    if let Some(j) = j0 {
+        idx_of.push((j, 0));
+    }
+    for (i, &c) in cum.iter().enumerate() {
+        if c > s0 + eps && c < s1 - eps {
+            idx_of.push((i, pts.len()));
+            pts.push(path.points[i]);
+        }
+    }
+    let (p1, j1) = point_at(path, cum, s1, eps);
+    if let Some(j) = j1 {
+        idx_of.push((j, pts.len()));
+    }
+    pts.push(p1);
+    let nodes: Vec<PathNode> = path
+        .nodes
+        .iter()
+        .filter_map(|pn| {
+            idx_of
+                .iter()
+                .find(|(o, _)| *o == pn.point)
+                .map(|&(_, n)| PathNode {
+                    node: pn.node,
+                    point: n,
+                })
+        })
+        .collect();
+    let mut curves: Vec<CurveUse> = Vec::new();
+    for &(k, a, b) in spans {
+        if b.min(s1) - a.max(s0) > eps && curves.last() != Some(&path.curves[k]) {
+            curves.push(path.curves[k]);
+        }
+    }
+    WirePath {
+        curves,
+        points: pts,
+        closed: false,
+        nodes,
+    }
+}
+
+/// Split a path longer than `max` into pieces of at most `max`: greedily as far as possible
+/// from the piece's start, at the farthest node (junction) within reach, else at the point at
+/// exactly `max` along the wire (inserted into the polyline when it falls inside a segment).
+fn split_path(path: WirePath, max: f64) -> Vec<WirePath> {
+    let total = path.length();
+    let eps = max * 1e-9;
+    if total <= max + eps {
+        return vec![path];
+    }
+    let cum = cumulative_lengths(&path.points);
+    let node_s: Vec<f64> = path.nodes.iter().map(|pn| cum[pn.point]).collect();
+    let cuts = cut_positions(&node_s, total, max, eps);
+    let spans = curve_spans(&path, &node_s, total);
+    cuts.windows(2)
+        .map(|w| path_piece(&path, &cum, &spans, (w[0], w[1]), eps))
+        .collect()
 }
