@@ -1,27 +1,16 @@
 //! The host side: stream a job (one or more programs) to a machine over a [`Port`].
 //!
-//! Follows the senders makers already trust, each after its firmware's documentation:
-//! - GRBL: the "character-counting" streaming protocol of GRBL 1.1's interface documentation and
-//!   its `stream.py` (see [`super::grbl`] for the inequality), or send-and-wait for comparison.
-//!   Opening a port resets an Arduino, so the host waits for the welcome banner and, when none
-//!   comes (boards that do not reset on open), sends Ctrl-X to get one. A stop is `!` (feed hold,
-//!   which decelerates without losing position), then Ctrl-X to flush GRBL's buffers.
-//!   At `M0`, after its `ok` the host polls `?` until the machine reports `Hold`, asks the
-//!   operator and sends `~` (cycle start).
-//! - Marlin: Printrun/OctoPrint style send-and-wait with line numbers and checksums after
-//!   `N0 M110 N0`; `Resend: n` rewinds to line `n` (the lines after it are re-sent from the
-//!   history byte for byte; nothing is skipped and, because the firmware drops repeats, nothing
-//!   runs twice). `busy:` keep-alives extend the reply timeout. When an `ok` never comes, a
-//!   numbered `M105` probes the link (OctoPrint's recovery): its `ok` proves everything before it
-//!   was accepted; a lost line instead draws a `Resend:`. At `M0` the host waits for
-//!   `busy: paused for user`, asks the operator and sends `M108`.
-//! - ack: one line, one `ok`.
+//! Follows the senders makers already trust, each after its firmware's documentation; each
+//! protocol's loop lives beside its reply parser (`grbl/stream.rs`, `marlin/stream.rs`,
+//! `ack/stream.rs`) and runs on the shared `Streamer` core kept here.
 //!
 //! An error reply stops the stream and names the line; a timeout or lost link names the last
 //! acknowledged line. Every acknowledgement is handed to the [`Operator`] (which writes the
 //! journal) as it arrives.
 
-use super::{ack, grbl, is_pause, marlin, wire_text, Port, Protocol, SerialError};
+use super::grbl::reply as grbl;
+use super::marlin::reply as marlin;
+use super::{is_pause, wire_text, Port, Protocol, SerialError};
 use crate::machine::program::Program;
 use std::collections::VecDeque;
 use std::io::ErrorKind;
@@ -216,17 +205,22 @@ pub struct Summary {
 
 /// A tag on a line in flight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Tag {
+pub(super) enum Tag {
+    /// A job item, by index.
     Item(usize),
+    /// A line the host adds (Marlin `M108`).
     Host,
+    /// A link probe (Marlin `M105`).
     Probe,
 }
 
-struct Link<'a> {
+/// The byte link with its line assembly and the running [`Summary`].
+pub(super) struct Link<'a> {
     port: &'a mut dyn Port,
     partial: Vec<u8>,
     lines: VecDeque<String>,
-    sum: Summary,
+    /// What the stream did so far.
+    pub(super) sum: Summary,
 }
 
 impl Link<'_> {
@@ -278,7 +272,8 @@ impl Link<'_> {
     }
 }
 
-const SLICE: Duration = Duration::from_millis(20);
+/// How long one read waits before the loops look around again.
+pub(super) const SLICE: Duration = Duration::from_millis(20);
 
 /// Stream `order` (indices into `items`, in sending order) to the machine on `port`.
 pub fn stream(
@@ -329,16 +324,21 @@ pub fn stream(
     r.map(|_| sum)
 }
 
-struct Streamer<'a, 'p> {
-    link: Link<'p>,
-    items: &'a [Item],
-    opts: &'a HostOptions,
+/// The state every protocol's loop shares: the link, the job and what was acknowledged.
+pub(super) struct Streamer<'a, 'p> {
+    /// The byte link.
+    pub(super) link: Link<'p>,
+    /// Every item of the job.
+    pub(super) items: &'a [Item],
+    /// Host settings.
+    pub(super) opts: &'a HostOptions,
     last_acked: Option<usize>,
     trailing: std::collections::HashMap<usize, Vec<usize>>,
 }
 
 impl Streamer<'_, '_> {
-    fn last(&self) -> String {
+    /// The last acknowledged item, described for messages ("none" before the first).
+    pub(super) fn last(&self) -> String {
         match self.last_acked {
             Some(i) => self.items[i].describe(),
             None => "none".into(),
@@ -347,7 +347,11 @@ impl Streamer<'_, '_> {
 
     /// Record an acknowledged line, then the comment-only lines that follow it (never sent,
     /// acknowledged in order with the line before them).
-    fn ack_item(&mut self, idx: usize, op: &mut dyn Operator) -> Result<(), SerialError> {
+    pub(super) fn ack_item(
+        &mut self,
+        idx: usize,
+        op: &mut dyn Operator,
+    ) -> Result<(), SerialError> {
         self.last_acked = Some(idx);
         self.link.sum.acked += 1;
         op.acked(idx, &self.items[idx])?;
@@ -360,20 +364,27 @@ impl Streamer<'_, '_> {
         Ok(())
     }
 
-    fn send_line(&mut self, text: &str, op: &mut dyn Operator) -> Result<(), SerialError> {
+    /// Write `text` and a newline.
+    pub(super) fn send_line(
+        &mut self,
+        text: &str,
+        op: &mut dyn Operator,
+    ) -> Result<(), SerialError> {
         op.log('>', text);
         self.link.sum.lines_sent += 1;
         let last = self.last();
         self.link.write(format!("{text}\n").as_bytes(), &last)
     }
 
-    fn send_byte(&mut self, b: u8, op: &mut dyn Operator) -> Result<(), SerialError> {
+    /// Write one real-time byte.
+    pub(super) fn send_byte(&mut self, b: u8, op: &mut dyn Operator) -> Result<(), SerialError> {
         op.log('>', &format!("<0x{b:02x}>"));
         let last = self.last();
         self.link.write(&[b], &last)
     }
 
-    fn read(
+    /// The next reply line, waiting at most `wait`.
+    pub(super) fn read(
         &mut self,
         wait: Duration,
         op: &mut dyn Operator,
@@ -386,7 +397,8 @@ impl Streamer<'_, '_> {
         Ok(l)
     }
 
-    fn timeout(&self, since: Instant, waiting: &str) -> Result<(), SerialError> {
+    /// Fail with a timeout when `since` is longer ago than the reply timeout.
+    pub(super) fn timeout(&self, since: Instant, waiting: &str) -> Result<(), SerialError> {
         if since.elapsed() > self.opts.reply_timeout {
             return Err(SerialError::Timeout {
                 secs: self.opts.reply_timeout.as_secs_f64(),
@@ -399,7 +411,7 @@ impl Streamer<'_, '_> {
 
     /// Handle a program change before sending `order[pos]` (waits until idle). Returns
     /// `None` when not idle yet, `Some(false)` when the operator stopped at the wire change.
-    fn before_send(
+    pub(super) fn before_send(
         &mut self,
         order: &[usize],
         pos: &mut usize,
@@ -425,7 +437,7 @@ impl Streamer<'_, '_> {
     /// [`Self::before_send`] with the machine idle (Marlin and ack send one line at a time):
     /// the item at `pos` to send next, or `None` when every item is sent. A refused wire
     /// change stops the job.
-    fn next_when_idle(
+    pub(super) fn next_when_idle(
         &mut self,
         order: &[usize],
         pos: &mut usize,
@@ -436,487 +448,6 @@ impl Streamer<'_, '_> {
             Some(false) => Err(SerialError::Stopped { last: self.last() }),
             None => unreachable!("idle"),
             Some(true) => Ok(order.get(*pos).copied()),
-        }
-    }
-
-    // ---------------------------------------------------------------- GRBL
-
-    fn grbl(&mut self, order: &[usize], op: &mut dyn Operator) -> Result<(), SerialError> {
-        self.grbl_handshake(op)?;
-        let mut counter: grbl::CharCounter<usize> = match self.opts.flow {
-            Flow::CharCounting => grbl::CharCounter::new(grbl::WINDOW),
-            Flow::SendAndWait => grbl::CharCounter::send_and_wait(),
-        };
-        let mut pos = 0;
-        let mut prev_prog = None;
-        let mut pause_at: Option<usize> = None;
-        let mut last_rx = Instant::now();
-        loop {
-            if op.stop_requested() {
-                self.grbl_stop(&mut counter, op)?;
-                return Err(SerialError::Stopped { last: self.last() });
-            }
-            // Send while the window allows.
-            while pause_at.is_none() && pos < order.len() {
-                match self.before_send(order, &mut pos, &mut prev_prog, counter.is_empty(), op)? {
-                    None => break,
-                    Some(false) => {
-                        return Err(SerialError::Stopped { last: self.last() });
-                    }
-                    Some(true) => {}
-                }
-                if pos >= order.len() {
-                    break;
-                }
-                let idx = order[pos];
-                let it = &self.items[idx];
-                // A pause goes out alone, so the hold it causes is the only thing pending.
-                if it.pause && !counter.is_empty() {
-                    break;
-                }
-                let len = it.cmd.len() + 1;
-                if !counter.fits(len) {
-                    break;
-                }
-                let cmd = it.cmd.clone();
-                let pause = it.pause;
-                if counter.is_empty() {
-                    last_rx = Instant::now();
-                }
-                self.send_line(&cmd, op)?;
-                counter.push(len, idx);
-                pos += 1;
-                if pause {
-                    pause_at = Some(idx);
-                }
-            }
-            if pos >= order.len() && counter.is_empty() && pause_at.is_none() {
-                return Ok(());
-            }
-            match self.read(SLICE, op)? {
-                Some(line) => {
-                    last_rx = Instant::now();
-                    match grbl::parse_reply(&line) {
-                        grbl::Reply::Ok => {
-                            let Some(idx) = counter.pop() else { continue };
-                            self.ack_item(idx, op)?;
-                            if pause_at == Some(idx) {
-                                self.grbl_pause(idx, &mut counter, op)?;
-                                pause_at = None;
-                                last_rx = Instant::now();
-                            }
-                        }
-                        grbl::Reply::Error(n) => {
-                            let at = counter.pop();
-                            self.grbl_stop(&mut counter, op)?;
-                            return Err(SerialError::Machine {
-                                at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                reply: format!("error:{n} ({})", grbl::error_text(n)),
-                            });
-                        }
-                        grbl::Reply::Alarm(n) => {
-                            let at = counter.clear().first().copied();
-                            return Err(SerialError::Machine {
-                                at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                reply: format!("ALARM:{n} ({})", grbl::alarm_text(n)),
-                            });
-                        }
-                        grbl::Reply::Banner(_) => {
-                            return Err(SerialError::Disconnected {
-                                what: "the machine reset during the stream".into(),
-                                last: self.last(),
-                            });
-                        }
-                        _ => {}
-                    }
-                }
-                None => {
-                    if !counter.is_empty() {
-                        self.timeout(last_rx, "an `ok` from GRBL")?;
-                    }
-                }
-            }
-        }
-    }
-
-    fn grbl_handshake(&mut self, op: &mut dyn Operator) -> Result<(), SerialError> {
-        let mut reset_sent = false;
-        let mut t = Instant::now();
-        let alarm;
-        loop {
-            if op.stop_requested() {
-                return Err(SerialError::Stopped { last: self.last() });
-            }
-            match self.read(SLICE, op)? {
-                Some(l) => match grbl::parse_reply(&l) {
-                    grbl::Reply::Banner(_) => {
-                        // Let the banner's follow-up messages arrive, then check the state.
-                        alarm = self.grbl_drain_state(op)?;
-                        break;
-                    }
-                    _ => continue,
-                },
-                None => {
-                    if t.elapsed() > self.opts.banner_timeout {
-                        if reset_sent {
-                            return Err(SerialError::Timeout {
-                                secs: 2.0 * self.opts.banner_timeout.as_secs_f64(),
-                                waiting: "the GRBL welcome banner (is this a GRBL 1.1 machine at this baud rate?)".into(),
-                                last: self.last(),
-                            });
-                        }
-                        self.send_byte(grbl::SOFT_RESET, op)?;
-                        reset_sent = true;
-                        t = Instant::now();
-                    }
-                }
-            }
-        }
-        if alarm && !self.opts.unlock {
-            return Err(SerialError::Machine {
-                at: "connect".into(),
-                reply: "GRBL is in alarm lock: home it ($H) or pass --unlock to send $X".into(),
-            });
-        }
-        if self.opts.unlock {
-            self.send_line("$X", op)?;
-            let t = Instant::now();
-            loop {
-                match self.read(SLICE, op)? {
-                    Some(l) => match grbl::parse_reply(&l) {
-                        grbl::Reply::Ok => break,
-                        grbl::Reply::Error(n) => {
-                            return Err(SerialError::Machine {
-                                at: "$X".into(),
-                                reply: format!("error:{n} ({})", grbl::error_text(n)),
-                            })
-                        }
-                        _ => {}
-                    },
-                    None => self.timeout(t, "the `ok` for $X")?,
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Ask `?` and return true when GRBL reports Alarm.
-    fn grbl_drain_state(&mut self, op: &mut dyn Operator) -> Result<bool, SerialError> {
-        Ok(self.grbl_status(op)?.starts_with("Alarm"))
-    }
-
-    /// Send `?` and wait for the status report; returns its state field.
-    fn grbl_status(&mut self, op: &mut dyn Operator) -> Result<String, SerialError> {
-        self.send_byte(grbl::STATUS, op)?;
-        let t = Instant::now();
-        loop {
-            match self.read(SLICE, op)? {
-                Some(l) => {
-                    if let grbl::Reply::Status(s) = grbl::parse_reply(&l) {
-                        return Ok(s.split('|').next().unwrap_or("").to_string());
-                    }
-                    if let grbl::Reply::Ok = grbl::parse_reply(&l) {
-                        // An `ok` here would belong to a line; none is outstanding when asked.
-                        continue;
-                    }
-                }
-                None => self.timeout(t, "a GRBL status report")?,
-            }
-        }
-    }
-
-    /// After `M0`'s `ok`: wait for Hold, ask, resume with `~`.
-    fn grbl_pause(
-        &mut self,
-        idx: usize,
-        counter: &mut grbl::CharCounter<usize>,
-        op: &mut dyn Operator,
-    ) -> Result<(), SerialError> {
-        loop {
-            if op.stop_requested() {
-                self.grbl_stop(counter, op)?;
-                return Err(SerialError::Stopped { last: self.last() });
-            }
-            let state = self.grbl_status(op)?;
-            if state.starts_with("Hold") {
-                break;
-            }
-            // Still running the moves before the pause.
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        if !op.pause(&self.items[idx]) {
-            self.grbl_stop(counter, op)?;
-            return Err(SerialError::Stopped { last: self.last() });
-        }
-        self.send_byte(grbl::CYCLE_START, op)
-    }
-
-    /// Feed hold, then soft reset; every `ok` that arrives before the new banner is recorded.
-    fn grbl_stop(
-        &mut self,
-        counter: &mut grbl::CharCounter<usize>,
-        op: &mut dyn Operator,
-    ) -> Result<(), SerialError> {
-        self.send_byte(grbl::FEED_HOLD, op)?;
-        self.send_byte(grbl::SOFT_RESET, op)?;
-        let t = Instant::now();
-        loop {
-            match self.read(SLICE, op)? {
-                Some(l) => match grbl::parse_reply(&l) {
-                    grbl::Reply::Ok => {
-                        if let Some(idx) = counter.pop() {
-                            self.ack_item(idx, op)?;
-                        }
-                    }
-                    grbl::Reply::Error(_) => {
-                        counter.pop();
-                    }
-                    grbl::Reply::Banner(_) => break,
-                    _ => {}
-                },
-                None => {
-                    if t.elapsed() > self.opts.reply_timeout {
-                        break;
-                    }
-                }
-            }
-        }
-        counter.clear();
-        Ok(())
-    }
-
-    // ---------------------------------------------------------------- Marlin
-
-    fn marlin(&mut self, order: &[usize], op: &mut dyn Operator) -> Result<(), SerialError> {
-        // Wait for `start` (the board resets on open); boards that do not reset say nothing.
-        let t = Instant::now();
-        while t.elapsed() < self.opts.banner_timeout {
-            if op.stop_requested() {
-                return Err(SerialError::Stopped { last: self.last() });
-            }
-            if let Some(l) = self.read(SLICE, op)? {
-                if marlin::parse_reply(&l) == marlin::Reply::Start {
-                    // Let the boot messages pass.
-                    let q = Instant::now();
-                    while q.elapsed() < Duration::from_millis(100) {
-                        self.read(SLICE, op)?;
-                    }
-                    break;
-                }
-            }
-        }
-        // Reset the line numbers.
-        let mut tries = 0;
-        'handshake: loop {
-            tries += 1;
-            if tries > 5 {
-                return Err(SerialError::Machine {
-                    at: "M110".into(),
-                    reply: "Marlin did not accept `M110 N0`".into(),
-                });
-            }
-            self.send_line(&marlin::frame(0, "M110 N0"), op)?;
-            let mut t = Instant::now();
-            let mut resend = false;
-            loop {
-                match self.read(SLICE, op)? {
-                    Some(l) => match marlin::parse_reply(&l) {
-                        marlin::Reply::Busy(_) => t = Instant::now(),
-                        marlin::Reply::Ok if !resend => break 'handshake,
-                        marlin::Reply::Ok => continue 'handshake,
-                        marlin::Reply::Resend(_) => resend = true,
-                        _ => {}
-                    },
-                    None => self.timeout(t, "the `ok` for M110")?,
-                }
-            }
-        }
-
-        let mut next_n: u32 = 1;
-        // history[k] is the framed line numbered `k + 1`.
-        let mut history: Vec<(String, Tag)> = Vec::new();
-        let mut inflight: VecDeque<(u32, Tag)> = VecDeque::new();
-        let mut resend_from: Option<u32> = None;
-        let mut resend_oks = 0usize;
-        let mut pos = 0;
-        let mut prev_prog = None;
-        let mut pause_at: Option<usize> = None;
-        let mut paused = false;
-        let mut probes = 0usize;
-        let mut last_rx = Instant::now();
-        loop {
-            if op.stop_requested() {
-                // Let the line in flight finish; Marlin has nothing else queued (send-and-wait).
-                return Err(SerialError::Stopped { last: self.last() });
-            }
-            if inflight.is_empty() && resend_oks == 0 {
-                if let Some(k) = resend_from {
-                    let (text, tag) = history[(k - 1) as usize].clone();
-                    self.send_line(&text, op)?;
-                    inflight.push_back((k, tag));
-                    resend_from = if k + 1 < next_n { Some(k + 1) } else { None };
-                    last_rx = Instant::now();
-                } else if pause_at.is_none() {
-                    let Some(idx) = self.next_when_idle(order, &mut pos, &mut prev_prog, op)?
-                    else {
-                        return Ok(());
-                    };
-                    let text = marlin::frame(next_n, &self.items[idx].cmd);
-                    history.push((text.clone(), Tag::Item(idx)));
-                    self.send_line(&text, op)?;
-                    inflight.push_back((next_n, Tag::Item(idx)));
-                    next_n += 1;
-                    pos += 1;
-                    probes = 0;
-                    if self.items[idx].pause {
-                        pause_at = Some(idx);
-                        paused = false;
-                    }
-                    last_rx = Instant::now();
-                }
-            }
-            match self.read(SLICE, op)? {
-                Some(line) => {
-                    last_rx = Instant::now();
-                    match marlin::parse_reply(&line) {
-                        marlin::Reply::Ok => {
-                            if resend_oks > 0 {
-                                resend_oks -= 1;
-                                continue;
-                            }
-                            // An ok after a probe proves everything before it was accepted.
-                            let upto = if inflight.iter().any(|(_, t)| *t == Tag::Probe) {
-                                inflight.len()
-                            } else {
-                                inflight.len().min(1)
-                            };
-                            for _ in 0..upto {
-                                let (_, tag) = inflight.pop_front().expect("in flight");
-                                if let Tag::Item(idx) = tag {
-                                    self.ack_item(idx, op)?;
-                                    if pause_at == Some(idx) {
-                                        pause_at = None;
-                                    }
-                                }
-                            }
-                        }
-                        marlin::Reply::Resend(k) => {
-                            self.link.sum.resends += 1;
-                            resend_oks += 1;
-                            inflight.retain(|(n, _)| *n < k);
-                            if k >= 1 && k < next_n {
-                                resend_from = Some(resend_from.map_or(k, |r| r.min(k)));
-                            }
-                        }
-                        marlin::Reply::Busy(what) => {
-                            if what.contains("paused for user") && !paused {
-                                if let Some(idx) = pause_at {
-                                    if inflight.iter().any(|(_, t)| *t == Tag::Item(idx)) {
-                                        paused = true;
-                                        if !op.pause(&self.items[idx]) {
-                                            return Err(SerialError::Stopped { last: self.last() });
-                                        }
-                                        let text = marlin::frame(next_n, "M108");
-                                        history.push((text.clone(), Tag::Host));
-                                        self.send_line(&text, op)?;
-                                        inflight.push_back((next_n, Tag::Host));
-                                        next_n += 1;
-                                    }
-                                }
-                            }
-                        }
-                        marlin::Reply::Error { text, recoverable } => {
-                            if !recoverable {
-                                let at = inflight.iter().find_map(|(_, t)| match t {
-                                    Tag::Item(i) => Some(*i),
-                                    _ => None,
-                                });
-                                return Err(SerialError::Machine {
-                                    at: at
-                                        .map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                    reply: format!("Error:{text}"),
-                                });
-                            }
-                        }
-                        marlin::Reply::Unknown(text) => {
-                            let at = inflight.front().and_then(|(_, t)| match t {
-                                Tag::Item(i) => Some(*i),
-                                _ => None,
-                            });
-                            return Err(SerialError::Machine {
-                                at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                reply: format!(
-                                    "{text} (the profile's dialect does not match this firmware)"
-                                ),
-                            });
-                        }
-                        marlin::Reply::Start => {
-                            return Err(SerialError::Disconnected {
-                                what: "the machine reset during the stream".into(),
-                                last: self.last(),
-                            });
-                        }
-                        marlin::Reply::Other(_) => {}
-                    }
-                }
-                None => {
-                    if (!inflight.is_empty() || resend_oks > 0)
-                        && last_rx.elapsed() > self.opts.reply_timeout
-                    {
-                        if probes >= self.opts.probes {
-                            self.timeout(last_rx, "an `ok` from Marlin")?;
-                        }
-                        // Probe: a numbered M105 gets an ok only when every earlier line arrived.
-                        probes += 1;
-                        self.link.sum.probes += 1;
-                        resend_oks = 0;
-                        let text = marlin::frame(next_n, "M105");
-                        history.push((text.clone(), Tag::Probe));
-                        self.send_line(&text, op)?;
-                        inflight.push_back((next_n, Tag::Probe));
-                        next_n += 1;
-                        last_rx = Instant::now();
-                    }
-                }
-            }
-        }
-    }
-
-    // ---------------------------------------------------------------- ack
-
-    fn ack(&mut self, order: &[usize], op: &mut dyn Operator) -> Result<(), SerialError> {
-        let mut pos = 0;
-        let mut prev_prog = None;
-        loop {
-            if op.stop_requested() {
-                return Err(SerialError::Stopped { last: self.last() });
-            }
-            let Some(idx) = self.next_when_idle(order, &mut pos, &mut prev_prog, op)? else {
-                return Ok(());
-            };
-            let cmd = self.items[idx].cmd.clone();
-            self.send_line(&cmd, op)?;
-            let t = Instant::now();
-            loop {
-                match self.read(SLICE, op)? {
-                    Some(l) => match ack::parse_reply(&l) {
-                        ack::Reply::Ok => break,
-                        ack::Reply::Error(e) => {
-                            return Err(SerialError::Machine {
-                                at: self.items[idx].describe(),
-                                reply: e,
-                            })
-                        }
-                        ack::Reply::Other(_) => {}
-                    },
-                    None => self.timeout(t, "an `ok`")?,
-                }
-            }
-            self.ack_item(idx, op)?;
-            pos += 1;
-            if self.items[idx].pause && !op.pause(&self.items[idx]) {
-                return Err(SerialError::Stopped { last: self.last() });
-            }
         }
     }
 }
