@@ -13,6 +13,20 @@ use crate::machine::serial::host::{Flow, Operator, Streamer, SLICE};
 use crate::machine::serial::SerialError;
 use std::time::{Duration, Instant};
 
+/// Where one GRBL stream stands.
+struct Window {
+    /// Lines sent and not yet answered, with their byte counts.
+    counter: grbl::CharCounter<usize>,
+    /// Position in `order` of the next item to send.
+    pos: usize,
+    /// Program of the last item sent (a change asks the operator to load the next wire).
+    prev_prog: Option<usize>,
+    /// The `M0` item sent and not yet acknowledged.
+    pause_at: Option<usize>,
+    /// When the last reply arrived (or a line went out to an empty buffer).
+    last_rx: Instant,
+}
+
 impl Streamer<'_, '_> {
     /// Stream `order` (indices into the items, in sending order) with GRBL.
     pub(in crate::machine::serial) fn grbl(
@@ -21,102 +35,136 @@ impl Streamer<'_, '_> {
         op: &mut dyn Operator,
     ) -> Result<(), SerialError> {
         self.grbl_handshake(op)?;
-        let mut counter: grbl::CharCounter<usize> = match self.opts.flow {
-            Flow::CharCounting => grbl::CharCounter::new(grbl::WINDOW),
-            Flow::SendAndWait => grbl::CharCounter::send_and_wait(),
+        let mut w = Window {
+            counter: match self.opts.flow {
+                Flow::CharCounting => grbl::CharCounter::new(grbl::WINDOW),
+                Flow::SendAndWait => grbl::CharCounter::send_and_wait(),
+            },
+            pos: 0,
+            prev_prog: None,
+            pause_at: None,
+            last_rx: Instant::now(),
         };
-        let mut pos = 0;
-        let mut prev_prog = None;
-        let mut pause_at: Option<usize> = None;
-        let mut last_rx = Instant::now();
         loop {
             if op.stop_requested() {
-                self.grbl_stop(&mut counter, op)?;
+                self.grbl_stop(&mut w.counter, op)?;
                 return Err(SerialError::Stopped { last: self.last() });
             }
-            // Send while the window allows.
-            while pause_at.is_none() && pos < order.len() {
-                match self.before_send(order, &mut pos, &mut prev_prog, counter.is_empty(), op)? {
-                    None => break,
-                    Some(false) => {
-                        return Err(SerialError::Stopped { last: self.last() });
-                    }
-                    Some(true) => {}
-                }
-                if pos >= order.len() {
-                    break;
-                }
-                let idx = order[pos];
-                let it = &self.items[idx];
-                // A pause goes out alone, so the hold it causes is the only thing pending.
-                if it.pause && !counter.is_empty() {
-                    break;
-                }
-                let len = it.cmd.len() + 1;
-                if !counter.fits(len) {
-                    break;
-                }
-                let cmd = it.cmd.clone();
-                let pause = it.pause;
-                if counter.is_empty() {
-                    last_rx = Instant::now();
-                }
-                self.send_line(&cmd, op)?;
-                counter.push(len, idx);
-                pos += 1;
-                if pause {
-                    pause_at = Some(idx);
-                }
-            }
-            if pos >= order.len() && counter.is_empty() && pause_at.is_none() {
+            self.grbl_fill(order, &mut w, op)?;
+            if w.pos >= order.len() && w.counter.is_empty() && w.pause_at.is_none() {
                 return Ok(());
             }
             match self.read(SLICE, op)? {
                 Some(line) => {
-                    last_rx = Instant::now();
-                    match grbl::parse_reply(&line) {
-                        grbl::Reply::Ok => {
-                            let Some(idx) = counter.pop() else { continue };
-                            self.ack_item(idx, op)?;
-                            if pause_at == Some(idx) {
-                                self.grbl_pause(idx, &mut counter, op)?;
-                                pause_at = None;
-                                last_rx = Instant::now();
-                            }
-                        }
-                        grbl::Reply::Error(n) => {
-                            let at = counter.pop();
-                            self.grbl_stop(&mut counter, op)?;
-                            return Err(SerialError::Machine {
-                                at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                reply: format!("error:{n} ({})", grbl::error_text(n)),
-                            });
-                        }
-                        grbl::Reply::Alarm(n) => {
-                            let at = counter.clear().first().copied();
-                            return Err(SerialError::Machine {
-                                at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                reply: format!("ALARM:{n} ({})", grbl::alarm_text(n)),
-                            });
-                        }
-                        grbl::Reply::Banner(_) => {
-                            return Err(SerialError::Disconnected {
-                                what: "the machine reset during the stream".into(),
-                                last: self.last(),
-                            });
-                        }
-                        _ => {}
-                    }
+                    w.last_rx = Instant::now();
+                    self.grbl_reply(&line, &mut w, op)?;
                 }
                 None => {
-                    if !counter.is_empty() {
-                        self.timeout(last_rx, "an `ok` from GRBL")?;
+                    if !w.counter.is_empty() {
+                        self.timeout(w.last_rx, "an `ok` from GRBL")?;
                     }
                 }
             }
         }
     }
 
+    /// Send while the window allows.
+    fn grbl_fill(
+        &mut self,
+        order: &[usize],
+        w: &mut Window,
+        op: &mut dyn Operator,
+    ) -> Result<(), SerialError> {
+        while w.pause_at.is_none() && w.pos < order.len() {
+            match self.before_send(
+                order,
+                &mut w.pos,
+                &mut w.prev_prog,
+                w.counter.is_empty(),
+                op,
+            )? {
+                None => break,
+                Some(false) => {
+                    return Err(SerialError::Stopped { last: self.last() });
+                }
+                Some(true) => {}
+            }
+            if w.pos >= order.len() {
+                break;
+            }
+            let idx = order[w.pos];
+            let it = &self.items[idx];
+            // A pause goes out alone, so the hold it causes is the only thing pending.
+            if it.pause && !w.counter.is_empty() {
+                break;
+            }
+            let len = it.cmd.len() + 1;
+            if !w.counter.fits(len) {
+                break;
+            }
+            let cmd = it.cmd.clone();
+            let pause = it.pause;
+            if w.counter.is_empty() {
+                w.last_rx = Instant::now();
+            }
+            self.send_line(&cmd, op)?;
+            w.counter.push(len, idx);
+            w.pos += 1;
+            if pause {
+                w.pause_at = Some(idx);
+            }
+        }
+        Ok(())
+    }
+
+    /// Act on one reply line: an `ok` retires the oldest line (and serves a pause); an error,
+    /// alarm or new banner ends the stream.
+    fn grbl_reply(
+        &mut self,
+        line: &str,
+        w: &mut Window,
+        op: &mut dyn Operator,
+    ) -> Result<(), SerialError> {
+        match grbl::parse_reply(line) {
+            grbl::Reply::Ok => {
+                let Some(idx) = w.counter.pop() else {
+                    return Ok(());
+                };
+                self.ack_item(idx, op)?;
+                if w.pause_at == Some(idx) {
+                    self.grbl_pause(idx, &mut w.counter, op)?;
+                    w.pause_at = None;
+                    w.last_rx = Instant::now();
+                }
+            }
+            grbl::Reply::Error(n) => {
+                let at = w.counter.pop();
+                self.grbl_stop(&mut w.counter, op)?;
+                return Err(SerialError::Machine {
+                    at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
+                    reply: format!("error:{n} ({})", grbl::error_text(n)),
+                });
+            }
+            grbl::Reply::Alarm(n) => {
+                let at = w.counter.clear().first().copied();
+                return Err(SerialError::Machine {
+                    at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
+                    reply: format!("ALARM:{n} ({})", grbl::alarm_text(n)),
+                });
+            }
+            grbl::Reply::Banner(_) => {
+                return Err(SerialError::Disconnected {
+                    what: "the machine reset during the stream".into(),
+                    last: self.last(),
+                });
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Wait for the welcome banner (asking for one with Ctrl-X), refuse an alarm lock unless
+    /// unlocking, and send `$X` when asked to.
     fn grbl_handshake(&mut self, op: &mut dyn Operator) -> Result<(), SerialError> {
         let mut reset_sent = false;
         let mut t = Instant::now();
@@ -157,22 +205,28 @@ impl Streamer<'_, '_> {
             });
         }
         if self.opts.unlock {
-            self.send_line("$X", op)?;
-            let t = Instant::now();
-            loop {
-                match self.read(SLICE, op)? {
-                    Some(l) => match grbl::parse_reply(&l) {
-                        grbl::Reply::Ok => break,
-                        grbl::Reply::Error(n) => {
-                            return Err(SerialError::Machine {
-                                at: "$X".into(),
-                                reply: format!("error:{n} ({})", grbl::error_text(n)),
-                            })
-                        }
-                        _ => {}
-                    },
-                    None => self.timeout(t, "the `ok` for $X")?,
-                }
+            self.grbl_unlock(op)?;
+        }
+        Ok(())
+    }
+
+    /// Send `$X` and wait for its `ok`.
+    fn grbl_unlock(&mut self, op: &mut dyn Operator) -> Result<(), SerialError> {
+        self.send_line("$X", op)?;
+        let t = Instant::now();
+        loop {
+            match self.read(SLICE, op)? {
+                Some(l) => match grbl::parse_reply(&l) {
+                    grbl::Reply::Ok => break,
+                    grbl::Reply::Error(n) => {
+                        return Err(SerialError::Machine {
+                            at: "$X".into(),
+                            reply: format!("error:{n} ({})", grbl::error_text(n)),
+                        })
+                    }
+                    _ => {}
+                },
+                None => self.timeout(t, "the `ok` for $X")?,
             }
         }
         Ok(())

@@ -14,6 +14,47 @@ use crate::machine::serial::SerialError;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
+/// The numbered-line bookkeeping of one Marlin stream.
+struct Numbered {
+    /// The number the next new line gets.
+    next_n: u32,
+    /// `history[k]` is the framed line numbered `k + 1`.
+    history: Vec<(String, Tag)>,
+    /// Lines sent and not yet answered, oldest first.
+    inflight: VecDeque<(u32, Tag)>,
+    /// The next line to re-send, while a `Resend:` is being served.
+    resend_from: Option<u32>,
+    /// `ok`s still due for resend requests (each `Resend:` is followed by one).
+    resend_oks: usize,
+    /// Position in `order` of the next item to send.
+    pos: usize,
+    /// Program of the last item sent (a change asks the operator to load the next wire).
+    prev_prog: Option<usize>,
+    /// The `M0` item sent and not yet acknowledged.
+    pause_at: Option<usize>,
+    /// True once the operator was asked at `pause_at`.
+    paused: bool,
+    /// Probes sent since the last new line.
+    probes: usize,
+    /// When the last reply arrived (or the last line went out).
+    last_rx: Instant,
+}
+
+impl Numbered {
+    /// The first job item in flight, or with `front_only` the oldest line only when it is one.
+    fn item_in_flight(&self, front_only: bool) -> Option<usize> {
+        let item = |t: &Tag| match t {
+            Tag::Item(i) => Some(*i),
+            _ => None,
+        };
+        if front_only {
+            self.inflight.front().and_then(|(_, t)| item(t))
+        } else {
+            self.inflight.iter().find_map(|(_, t)| item(t))
+        }
+    }
+}
+
 impl Streamer<'_, '_> {
     /// Stream `order` (indices into the items, in sending order) with Marlin.
     pub(in crate::machine::serial) fn marlin(
@@ -21,7 +62,44 @@ impl Streamer<'_, '_> {
         order: &[usize],
         op: &mut dyn Operator,
     ) -> Result<(), SerialError> {
-        // Wait for `start` (the board resets on open); boards that do not reset say nothing.
+        self.marlin_wait_start(op)?;
+        self.marlin_reset_numbers(op)?;
+        let mut st = Numbered {
+            next_n: 1,
+            history: Vec::new(),
+            inflight: VecDeque::new(),
+            resend_from: None,
+            resend_oks: 0,
+            pos: 0,
+            prev_prog: None,
+            pause_at: None,
+            paused: false,
+            probes: 0,
+            last_rx: Instant::now(),
+        };
+        loop {
+            if op.stop_requested() {
+                // Let the line in flight finish; Marlin has nothing else queued (send-and-wait).
+                return Err(SerialError::Stopped { last: self.last() });
+            }
+            if st.inflight.is_empty()
+                && st.resend_oks == 0
+                && !self.marlin_send_next(order, &mut st, op)?
+            {
+                return Ok(());
+            }
+            match self.read(SLICE, op)? {
+                Some(line) => {
+                    st.last_rx = Instant::now();
+                    self.marlin_reply(&line, &mut st, op)?;
+                }
+                None => self.marlin_silence(&mut st, op)?,
+            }
+        }
+    }
+
+    /// Wait for `start` (the board resets on open); boards that do not reset say nothing.
+    fn marlin_wait_start(&mut self, op: &mut dyn Operator) -> Result<(), SerialError> {
         let t = Instant::now();
         while t.elapsed() < self.opts.banner_timeout {
             if op.stop_requested() {
@@ -38,7 +116,11 @@ impl Streamer<'_, '_> {
                 }
             }
         }
-        // Reset the line numbers.
+        Ok(())
+    }
+
+    /// Reset the line numbers with `N0 M110 N0`, again after a `Resend:` (at most 5 tries).
+    fn marlin_reset_numbers(&mut self, op: &mut dyn Operator) -> Result<(), SerialError> {
         let mut tries = 0;
         'handshake: loop {
             tries += 1;
@@ -64,154 +146,167 @@ impl Streamer<'_, '_> {
                 }
             }
         }
+        Ok(())
+    }
 
-        let mut next_n: u32 = 1;
-        // history[k] is the framed line numbered `k + 1`.
-        let mut history: Vec<(String, Tag)> = Vec::new();
-        let mut inflight: VecDeque<(u32, Tag)> = VecDeque::new();
-        let mut resend_from: Option<u32> = None;
-        let mut resend_oks = 0usize;
-        let mut pos = 0;
-        let mut prev_prog = None;
-        let mut pause_at: Option<usize> = None;
-        let mut paused = false;
-        let mut probes = 0usize;
-        let mut last_rx = Instant::now();
-        loop {
-            if op.stop_requested() {
-                // Let the line in flight finish; Marlin has nothing else queued (send-and-wait).
-                return Err(SerialError::Stopped { last: self.last() });
+    /// With nothing in flight: re-send the next line of a resend request, or send the next
+    /// item (unless a pause is pending). Returns false when every item is sent.
+    fn marlin_send_next(
+        &mut self,
+        order: &[usize],
+        st: &mut Numbered,
+        op: &mut dyn Operator,
+    ) -> Result<bool, SerialError> {
+        if let Some(k) = st.resend_from {
+            let (text, tag) = st.history[(k - 1) as usize].clone();
+            self.send_line(&text, op)?;
+            st.inflight.push_back((k, tag));
+            st.resend_from = if k + 1 < st.next_n { Some(k + 1) } else { None };
+            st.last_rx = Instant::now();
+        } else if st.pause_at.is_none() {
+            let Some(idx) = self.next_when_idle(order, &mut st.pos, &mut st.prev_prog, op)? else {
+                return Ok(false);
+            };
+            let items = self.items;
+            self.marlin_send_numbered(st, &items[idx].cmd, Tag::Item(idx), op)?;
+            st.pos += 1;
+            st.probes = 0;
+            if items[idx].pause {
+                st.pause_at = Some(idx);
+                st.paused = false;
             }
-            if inflight.is_empty() && resend_oks == 0 {
-                if let Some(k) = resend_from {
-                    let (text, tag) = history[(k - 1) as usize].clone();
-                    self.send_line(&text, op)?;
-                    inflight.push_back((k, tag));
-                    resend_from = if k + 1 < next_n { Some(k + 1) } else { None };
-                    last_rx = Instant::now();
-                } else if pause_at.is_none() {
-                    let Some(idx) = self.next_when_idle(order, &mut pos, &mut prev_prog, op)?
-                    else {
-                        return Ok(());
-                    };
-                    let text = marlin::frame(next_n, &self.items[idx].cmd);
-                    history.push((text.clone(), Tag::Item(idx)));
-                    self.send_line(&text, op)?;
-                    inflight.push_back((next_n, Tag::Item(idx)));
-                    next_n += 1;
-                    pos += 1;
-                    probes = 0;
-                    if self.items[idx].pause {
-                        pause_at = Some(idx);
-                        paused = false;
-                    }
-                    last_rx = Instant::now();
+            st.last_rx = Instant::now();
+        }
+        Ok(true)
+    }
+
+    /// Frame `cmd` with the next line number, keep it in the history and send it.
+    fn marlin_send_numbered(
+        &mut self,
+        st: &mut Numbered,
+        cmd: &str,
+        tag: Tag,
+        op: &mut dyn Operator,
+    ) -> Result<(), SerialError> {
+        let text = marlin::frame(st.next_n, cmd);
+        st.history.push((text.clone(), tag));
+        self.send_line(&text, op)?;
+        st.inflight.push_back((st.next_n, tag));
+        st.next_n += 1;
+        Ok(())
+    }
+
+    /// Act on one reply line.
+    fn marlin_reply(
+        &mut self,
+        line: &str,
+        st: &mut Numbered,
+        op: &mut dyn Operator,
+    ) -> Result<(), SerialError> {
+        match marlin::parse_reply(line) {
+            marlin::Reply::Ok => self.marlin_ok(st, op)?,
+            marlin::Reply::Resend(k) => {
+                self.link.sum.resends += 1;
+                st.resend_oks += 1;
+                st.inflight.retain(|(n, _)| *n < k);
+                if k >= 1 && k < st.next_n {
+                    st.resend_from = Some(st.resend_from.map_or(k, |r| r.min(k)));
                 }
             }
-            match self.read(SLICE, op)? {
-                Some(line) => {
-                    last_rx = Instant::now();
-                    match marlin::parse_reply(&line) {
-                        marlin::Reply::Ok => {
-                            if resend_oks > 0 {
-                                resend_oks -= 1;
-                                continue;
-                            }
-                            // An ok after a probe proves everything before it was accepted.
-                            let upto = if inflight.iter().any(|(_, t)| *t == Tag::Probe) {
-                                inflight.len()
-                            } else {
-                                inflight.len().min(1)
-                            };
-                            for _ in 0..upto {
-                                let (_, tag) = inflight.pop_front().expect("in flight");
-                                if let Tag::Item(idx) = tag {
-                                    self.ack_item(idx, op)?;
-                                    if pause_at == Some(idx) {
-                                        pause_at = None;
-                                    }
-                                }
-                            }
-                        }
-                        marlin::Reply::Resend(k) => {
-                            self.link.sum.resends += 1;
-                            resend_oks += 1;
-                            inflight.retain(|(n, _)| *n < k);
-                            if k >= 1 && k < next_n {
-                                resend_from = Some(resend_from.map_or(k, |r| r.min(k)));
-                            }
-                        }
-                        marlin::Reply::Busy(what) => {
-                            if what.contains("paused for user") && !paused {
-                                if let Some(idx) = pause_at {
-                                    if inflight.iter().any(|(_, t)| *t == Tag::Item(idx)) {
-                                        paused = true;
-                                        if !op.pause(&self.items[idx]) {
-                                            return Err(SerialError::Stopped { last: self.last() });
-                                        }
-                                        let text = marlin::frame(next_n, "M108");
-                                        history.push((text.clone(), Tag::Host));
-                                        self.send_line(&text, op)?;
-                                        inflight.push_back((next_n, Tag::Host));
-                                        next_n += 1;
-                                    }
-                                }
-                            }
-                        }
-                        marlin::Reply::Error { text, recoverable } => {
-                            if !recoverable {
-                                let at = inflight.iter().find_map(|(_, t)| match t {
-                                    Tag::Item(i) => Some(*i),
-                                    _ => None,
-                                });
-                                return Err(SerialError::Machine {
-                                    at: at
-                                        .map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                    reply: format!("Error:{text}"),
-                                });
-                            }
-                        }
-                        marlin::Reply::Unknown(text) => {
-                            let at = inflight.front().and_then(|(_, t)| match t {
-                                Tag::Item(i) => Some(*i),
-                                _ => None,
-                            });
-                            return Err(SerialError::Machine {
-                                at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
-                                reply: format!(
-                                    "{text} (the profile's dialect does not match this firmware)"
-                                ),
-                            });
-                        }
-                        marlin::Reply::Start => {
-                            return Err(SerialError::Disconnected {
-                                what: "the machine reset during the stream".into(),
-                                last: self.last(),
-                            });
-                        }
-                        marlin::Reply::Other(_) => {}
-                    }
+            marlin::Reply::Busy(what) => self.marlin_busy(&what, st, op)?,
+            marlin::Reply::Error { text, recoverable } => {
+                if !recoverable {
+                    let at = st.item_in_flight(false);
+                    return Err(SerialError::Machine {
+                        at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
+                        reply: format!("Error:{text}"),
+                    });
                 }
-                None => {
-                    if (!inflight.is_empty() || resend_oks > 0)
-                        && last_rx.elapsed() > self.opts.reply_timeout
-                    {
-                        if probes >= self.opts.probes {
-                            self.timeout(last_rx, "an `ok` from Marlin")?;
-                        }
-                        // Probe: a numbered M105 gets an ok only when every earlier line arrived.
-                        probes += 1;
-                        self.link.sum.probes += 1;
-                        resend_oks = 0;
-                        let text = marlin::frame(next_n, "M105");
-                        history.push((text.clone(), Tag::Probe));
-                        self.send_line(&text, op)?;
-                        inflight.push_back((next_n, Tag::Probe));
-                        next_n += 1;
-                        last_rx = Instant::now();
-                    }
+            }
+            marlin::Reply::Unknown(text) => {
+                let at = st.item_in_flight(true);
+                return Err(SerialError::Machine {
+                    at: at.map_or_else(|| self.last(), |i| self.items[i].describe()),
+                    reply: format!("{text} (the profile's dialect does not match this firmware)"),
+                });
+            }
+            marlin::Reply::Start => {
+                return Err(SerialError::Disconnected {
+                    what: "the machine reset during the stream".into(),
+                    last: self.last(),
+                });
+            }
+            marlin::Reply::Other(_) => {}
+        }
+        Ok(())
+    }
+
+    /// An `ok`: the one a resend request owes, or the oldest line's (all lines', after a probe).
+    fn marlin_ok(&mut self, st: &mut Numbered, op: &mut dyn Operator) -> Result<(), SerialError> {
+        if st.resend_oks > 0 {
+            st.resend_oks -= 1;
+            return Ok(());
+        }
+        // An ok after a probe proves everything before it was accepted.
+        let upto = if st.inflight.iter().any(|(_, t)| *t == Tag::Probe) {
+            st.inflight.len()
+        } else {
+            st.inflight.len().min(1)
+        };
+        for _ in 0..upto {
+            let (_, tag) = st.inflight.pop_front().expect("in flight");
+            if let Tag::Item(idx) = tag {
+                self.ack_item(idx, op)?;
+                if st.pause_at == Some(idx) {
+                    st.pause_at = None;
                 }
             }
         }
+        Ok(())
+    }
+
+    /// A `busy:` keep-alive; `paused for user` while the `M0` is in flight asks the operator
+    /// and resumes with `M108`.
+    fn marlin_busy(
+        &mut self,
+        what: &str,
+        st: &mut Numbered,
+        op: &mut dyn Operator,
+    ) -> Result<(), SerialError> {
+        if what.contains("paused for user") && !st.paused {
+            if let Some(idx) = st.pause_at {
+                if st.inflight.iter().any(|(_, t)| *t == Tag::Item(idx)) {
+                    st.paused = true;
+                    if !op.pause(&self.items[idx]) {
+                        return Err(SerialError::Stopped { last: self.last() });
+                    }
+                    self.marlin_send_numbered(st, "M108", Tag::Host, op)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// No reply this slice: when one is overdue, probe with a numbered `M105`, or give up
+    /// after the configured number of probes.
+    fn marlin_silence(
+        &mut self,
+        st: &mut Numbered,
+        op: &mut dyn Operator,
+    ) -> Result<(), SerialError> {
+        if (!st.inflight.is_empty() || st.resend_oks > 0)
+            && st.last_rx.elapsed() > self.opts.reply_timeout
+        {
+            if st.probes >= self.opts.probes {
+                self.timeout(st.last_rx, "an `ok` from Marlin")?;
+            }
+            // Probe: a numbered M105 gets an ok only when every earlier line arrived.
+            st.probes += 1;
+            self.link.sum.probes += 1;
+            st.resend_oks = 0;
+            self.marlin_send_numbered(st, "M105", Tag::Probe, op)?;
+            st.last_rx = Instant::now();
+        }
+        Ok(())
     }
 }
