@@ -213,7 +213,7 @@ fn check_properties(name: &str, triangles: usize) {
             );
         }
         // Connected per mesh component: union-find over retained edges.
-        let mut uf = wireart::network::UnionFind::new(work.vertices.len());
+        let mut uf = wireart::geom::UnionFind::new(work.vertices.len());
         for e in 0..topo.edges.len() {
             if r.retained[e] {
                 let [x, y] = topo.edges[e];

@@ -14,7 +14,7 @@
 //! `obj.rs`), and the extension dispatch in `format.rs`.
 
 /// Union-find lives in [`crate::geom`]; re-exported here where its users first found it.
-pub use crate::geom::UnionFind;
+use crate::geom::UnionFind;
 use crate::geom::{is_finite, polyline_length, Aabb, Point3, PointGrid, REL_TOL};
 use std::collections::HashMap;
 

@@ -31,7 +31,8 @@
 //! `O(Σ d² log)` over nodes of degree `d` (linear in the network for bounded degree).
 
 use super::{CurveUse, Geometry, Trail};
-use crate::network::{UnionFind, WireNetwork};
+use crate::geom::UnionFind;
+use crate::network::WireNetwork;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 

@@ -6,7 +6,8 @@
 //! segments), so tangents must be measured over a distance, not from the first segment.
 
 use crate::geom::Point3;
-use crate::network::{Curve, UnionFind, WireNetwork};
+use crate::geom::UnionFind;
+use crate::network::{Curve, WireNetwork};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -12,8 +12,8 @@
 
 use super::topo::{EdgeTopo, NONE};
 use super::EdgesError;
+use crate::geom::UnionFind;
 use crate::mesh::Mesh;
-use crate::network::UnionFind;
 
 /// What the repair changed.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]

@@ -5,8 +5,8 @@
 //! This is the small adjacency the method's stages share; general mesh topology (boundary loops,
 //! genus) lives in `mesh::topology`.
 
+use crate::geom::UnionFind;
 use crate::mesh::Mesh;
-use crate::network::UnionFind;
 
 /// "No triangle" marker in [`EdgeTopo::edge_tris`] for the missing side of a boundary edge.
 pub const NONE: u32 = u32::MAX;

@@ -15,7 +15,7 @@
 //! are joined into one curve ([`joined_count`]); otherwise as template curves.
 
 use crate::geom::Point3;
-use crate::network::UnionFind;
+use crate::geom::UnionFind;
 use crate::raster::{self, Frame, Image, View};
 
 /// Options of the trimming.
