@@ -54,15 +54,11 @@ fn random_polylines_round_trip_within_the_plan_deviation() {
                 let r = simulate_text(&prog, &profile, &SimOptions::default()).unwrap();
                 // The planner's body-clearance check names the bends the simulator finds.
                 let lim = profile.limits();
-                let predicted: Vec<usize> = body_hits(
-                    &w.steps,
-                    lim.die_radius_mm,
-                    lim.head_depth_mm,
-                    lim.wire_diameter_mm,
-                )
-                .iter()
-                .map(|h| h.step)
-                .collect();
+                let predicted: Vec<usize> =
+                    body_hits(&w.steps, lim.die_radius_mm, &lim.body, lim.wire_diameter_mm)
+                        .iter()
+                        .map(|h| h.step)
+                        .collect();
                 let simulated = r
                     .collisions
                     .iter()

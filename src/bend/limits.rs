@@ -142,8 +142,9 @@ pub struct MachineLimits {
     pub tail_mm: f64,
     /// Springback model of the wire material.
     pub springback: Springback,
-    /// How far the bend head stands out of the machine body (behind the die face), mm.
-    pub head_depth_mm: f64,
+    /// The machine body the formed wire must not enter, in the die frame
+    /// ([`crate::bend::body`]).
+    pub body: crate::bend::body::Body,
 }
 
 #[cfg(test)]

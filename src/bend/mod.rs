@@ -3,6 +3,7 @@
 //!
 //! The bending frame is documented once, in [`frame`]. The stage is [`plan()`].
 
+pub mod body;
 pub mod clearance;
 pub(crate) mod discretize;
 pub(crate) mod error;
@@ -12,6 +13,7 @@ pub mod plan;
 pub(crate) mod planner;
 pub(crate) mod steps;
 
+pub use body::{Body, Shape};
 pub use error::{PlanError, Violation};
 pub use limits::{MachineLimits, Springback};
 pub use plan::{BendPlan, Joint, StartFrame, Step, WirePlan};

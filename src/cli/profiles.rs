@@ -34,7 +34,10 @@ pub fn run(args: Args, _ctx: Ctx) -> anyhow::Result<()> {
             if let Some(text) = Profile::bundled_text(&name) {
                 print!("{text}");
             } else {
-                let p = Profile::load(&name).classified()?;
+                let mut p = Profile::load(&name).classified()?;
+                // Say the body explicitly, as the planner and simulator read it.
+                p.body = Some(p.body());
+                p.bending.head_depth_mm = 0.0;
                 print!("{}", p.to_toml());
             }
             Ok(())

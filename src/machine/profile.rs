@@ -7,6 +7,7 @@
 //! The bundled profiles are compiled into the binary ([`BUNDLED`]), so `--profile grbl` works on
 //! a fresh install; a path to a `.toml` file works too ([`Profile::load`]).
 
+use crate::bend::body::Body;
 use crate::bend::limits::{MachineLimits, Springback};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -82,6 +83,10 @@ pub struct Profile {
     pub dialect: DialectSection,
     /// `[serial]`: the link.
     pub serial: SerialSection,
+    /// `[body]`: the machine body in the die frame ([`crate::bend::body`]); absent: the
+    /// half-space `bending.head_depth_mm` behind the die face.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<Body>,
 }
 
 /// `[machine]`.
@@ -124,8 +129,8 @@ pub struct BendingSection {
     pub both_directions: bool,
     /// Springback model of the wire material.
     pub springback: SpringbackSpec,
-    /// How far the bend head stands out of the machine body, in mm: the simulator's machine
-    /// body is the half-space more than this far behind the die face (default 0).
+    /// How far the bend head stands out of the machine body, in mm: without a `[body]` table
+    /// the machine body is the half-space more than this far behind the die face (default 0).
     #[serde(default)]
     pub head_depth_mm: f64,
 }
@@ -557,8 +562,16 @@ impl Profile {
             grip_mm: self.wire.grip_mm,
             tail_mm: self.wire.tail_mm,
             springback: self.springback(),
-            head_depth_mm: self.bending.head_depth_mm,
+            body: self.body(),
         }
+    }
+
+    /// The machine body: `[body]`, or without it the half-space `bending.head_depth_mm`
+    /// behind the die face.
+    pub fn body(&self) -> Body {
+        self.body
+            .clone()
+            .unwrap_or_else(|| Body::behind_die_face(self.bending.head_depth_mm))
     }
 
     /// Check every range and cross-constraint; the error is (key, value, rule).
@@ -620,6 +633,18 @@ impl Profile {
         }
         b.springback.check("bending.springback")?;
         range("bending.head_depth_mm", b.head_depth_mm, 0.0, 10_000.0)?;
+        if let Some(body) = &self.body {
+            if b.head_depth_mm != 0.0 {
+                return Err((
+                    "bending.head_depth_mm".into(),
+                    fmt_num(b.head_depth_mm),
+                    "must be left out when the profile has a [body] table: the body says \
+                     where the machine is (e.g. a half-space with offset_mm = this depth)"
+                        .into(),
+                ));
+            }
+            body.check()?;
+        }
         Ok(())
     }
 
@@ -828,6 +853,53 @@ mod tests {
         let text = Profile::bundled_text("grbl").unwrap();
         assert!(text.contains(from), "fixture text `{from}` present");
         Profile::from_toml(&text.replacen(from, to, 1), "test.toml")
+    }
+
+    #[test]
+    fn the_body_table_parses_defaults_and_is_checked() {
+        use crate::bend::body::{Body, Shape};
+        // The bundled body is today's: 15 mm behind the die face.
+        assert_eq!(
+            Profile::load("grbl").unwrap().limits().body,
+            Body::behind_die_face(15.0)
+        );
+        // No [body]: the half-space at bending.head_depth_mm (older profile files).
+        let body_at = |p: &str| {
+            let text = Profile::bundled_text("grbl").unwrap();
+            let i = text.find("\n[body]").unwrap();
+            let j = text[i + 1..].find("\n[").unwrap() + i + 1;
+            let old = format!("{}{}", &text[..i], &text[j..]);
+            Profile::from_toml(
+                &old.replacen("[bending]\n", &format!("[bending]\n{p}"), 1),
+                "old.toml",
+            )
+        };
+        assert_eq!(
+            body_at("head_depth_mm = 12.0\n").unwrap().body(),
+            Body::behind_die_face(12.0)
+        );
+        assert_eq!(body_at("").unwrap().body(), Body::behind_die_face(0.0));
+        // A box, round-tripped through TOML.
+        let boxed = grbl_with(
+            "shapes = [{ kind = \"half_space\", normal = [-1.0, 0.0, 0.0], offset_mm = 15.0 }]",
+            "[[body.shapes]]\nkind = \"box\"\nmin_mm = [-5.0, 10.0, -5.0]\nmax_mm = [5.0, 30.0, 5.0]",
+        )
+        .unwrap();
+        assert_eq!(
+            boxed.body().shapes,
+            vec![Shape::Box {
+                min_mm: [-5.0, 10.0, -5.0],
+                max_mm: [5.0, 30.0, 5.0]
+            }]
+        );
+        assert_eq!(Profile::from_toml(&boxed.to_toml(), "rt").unwrap(), boxed);
+        // Errors name the key.
+        let e = grbl_with("normal = [-1.0, 0.0, 0.0]", "normal = [0.0, 0.0, 0.0]").unwrap_err();
+        assert!(e.to_string().contains("body.shapes[0].normal"), "{e}");
+        let e = grbl_with("offset_mm = 15.0", "offset = 15.0").unwrap_err();
+        assert!(e.to_string().contains("offset"), "{e}");
+        let e = grbl_with("[bending]\n", "[bending]\nhead_depth_mm = 15.0\n").unwrap_err();
+        assert!(e.to_string().contains("bending.head_depth_mm"), "{e}");
     }
 
     #[test]

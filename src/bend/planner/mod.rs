@@ -283,11 +283,9 @@ fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Plann
         let deepest = body.iter().map(|h| h.depth_mm).fold(0.0, f64::max);
         planned.wire.warnings.push(format!(
             "{} bend(s) swing the formed wire into the machine body (first at step {}, up to \
-             {deepest:.1} mm past the body's face {} mm behind the die): bend by hand there, \
-             or split the path",
+             {deepest:.1} mm past the body's face): bend by hand there, or split the path",
             body.len(),
             first.step + 1,
-            ctx.limits.head_depth_mm
         ));
     }
     if planned.wire.cut_length_mm > ctx.limits.stock_length_mm && depth < 8 {
@@ -345,7 +343,7 @@ fn other_end_for_body(
         clearance::body_hits(
             &p.wire.steps,
             ctx.limits.die_radius_mm,
-            ctx.limits.head_depth_mm,
+            &ctx.limits.body,
             ctx.limits.wire_diameter_mm,
         )
     };

@@ -23,7 +23,7 @@ fn limits(r: f64) -> MachineLimits {
         grip_mm: 30.0,
         tail_mm: 10.0,
         springback: Springback::Linear { a: 1.06, b: 2.0 },
-        head_depth_mm: 15.0,
+        body: crate::bend::body::Body::behind_die_face(15.0),
     }
 }
 
@@ -146,7 +146,7 @@ fn a_hook_is_fed_short_end_first_to_clear_the_body() {
     assert!((w.steps[0].feed_mm - 10.0).abs() < 1e-3, "{:?}", w.steps);
     // With no room behind the die either way, the plan says which bend hits.
     let mut tight = limits(0.0);
-    tight.head_depth_mm = 0.5;
+    tight.body = crate::bend::body::Body::behind_die_face(0.5);
     let long = [
         [0.0, 0.0, 0.0],
         [60.0, 0.0, 0.0],
@@ -290,7 +290,7 @@ fn reversing_a_path_keeps_length_and_bends() {
         let o = opts(100.0);
         // No machine body: the body check would itself pick the end to feed first.
         let lim = MachineLimits {
-            head_depth_mm: f64::INFINITY,
+            body: crate::bend::body::Body::default(),
             ..limits(2.8)
         };
         let a = plan(&set(vec![path(&pts)]), &o, &lim).unwrap();

@@ -1,28 +1,42 @@
 //! Collisions of the formed wire: with the machine body while a bend sweeps the formed part,
 //! and with itself.
 //!
-//! Machine frame (for the body collision): the part at the die maps to machine coordinates
-//! m = (−(x−p)·t, (x−p)·n, −(x−p)·b), so the formed wire lies at m_x ≥ 0 in front of the die
-//! face and the machine body is the half-space m_x < −h (h = `bending.head_depth_mm`, how far
-//! the bend head stands out of the body). During a stroke the formed part turns
-//! about the die axis (0, sgn(c)·R, 0) by α ∈ [0, |c|]; a point at radius r and polar angle ψ
-//! about that axis reaches m_x = r·cos(ψ ± α), whose minimum over the interval is −r when the
-//! swept angle passes π, else the smaller endpoint value.
+//! Machine body: the profile's body (`Profile::body`, shapes in the die frame defined in
+//! [`crate::bend::body`]). The part at the die maps to m = (−(x−p)·t, (x−p)·n, −(x−p)·b), so the
+//! formed wire lies at m_x ≥ 0 in front of the die face. During a stroke of peak c the formed
+//! part turns about the die axis a = (0, s·R, ·) (s = sgn c) by s·α, α ∈ [0, |c|]: with
+//! w = (m_x, m_y − s·R) the point is at a + (w_x cos α − s·w_y sin α, w_y cos α + s·w_x sin α).
+//! This file checks it its own way (the planner's `bend::clearance` uses polar angles and edge
+//! crossings; the two must agree):
+//!
+//! * half-space n̂·m ≥ h: n̂·m(α) = K + P·cos α + Q·sin α with K = s·R·n_y + n_z·m_z,
+//!   P = n_x·w_x + n_y·w_y, Q = s·(n_y·w_x − n_x·w_y); the largest value over [0, |c|] is at an
+//!   end or at α* = atan2(Q, P) (then K + √(P² + Q²)), exactly;
+//! * box lo ≤ m ≤ hi: m_x(α) and m_y(α) are sinusoids too; the angles where either crosses a
+//!   face of the box split [0, |c|] into intervals on which "inside" does not change, so testing
+//!   those angles and each interval's middle decides exactly whether the arc enters the box.
+//!   Straights are sampled every d/4 and the box shrunk by d/2 − d/8 rather than d/2, so a point
+//!   between samples cannot pass unseen.
+//!
+//! A point collides when its centre line goes more than d/2 into a shape, less the sagitta
+//! R·(1 − cos(Δ/2)) of the arc chords of Δ = 5° (the true arc bulges past its chords).
 //!
 //! Self-collision: the formed centre line must nowhere come closer to itself than one wire
 //! diameter, away from its own neighbourhood (arc-length separation over π·d/2: on a wire bent
 //! no tighter than the die, points Δs apart are at least 2Δs/π apart). Checked with a uniform
 //! grid ([`crate::machine::spatial`]).
 
+use crate::bend::body::{Body, Shape};
 use crate::geom::{Point3, Vec3};
 use crate::machine::spatial::{self, Grid};
 use nalgebra::Matrix3;
 use serde::Serialize;
+use std::f64::consts::TAU;
 
 /// A collision of the formed wire.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Collision {
-    /// `machine_body` (swept behind the die face) or `self` (the wire through itself).
+    /// `machine_body` (swept into the machine body) or `self` (the wire through itself).
     pub kind: String,
     /// Line of the bend that swept the part (machine body), or 0.
     pub line: usize,
@@ -30,7 +44,7 @@ pub struct Collision {
     pub s_mm: f64,
     /// Arc length of the other point (self collisions), in mm.
     pub other_s_mm: f64,
-    /// Machine body: depth behind the die face; self: centre-line distance. In mm.
+    /// Machine body: how far past the body's face; self: centre-line distance. In mm.
     pub distance_mm: f64,
     /// Said in words.
     pub message: String,
@@ -39,25 +53,163 @@ pub struct Collision {
 /// Points per bounding sphere in the body sweep.
 const CHUNK: usize = 32;
 
-/// The die and the wire, as the collision checks need them (mm).
-#[derive(Debug, Clone, Copy)]
+/// The die, the wire and the body, as the collision checks need them (mm).
+#[derive(Debug, Clone)]
 pub(super) struct Die {
     /// Centre-line radius of the bend.
     pub radius: f64,
     /// Wire diameter.
     pub diameter: f64,
-    /// How far the bend head stands out of the machine body.
-    pub head_depth: f64,
+    /// The machine body, in the die frame.
+    pub body: Body,
+    /// Largest angle of one arc chord of the formed wire, degrees.
+    pub chord_deg: f64,
 }
 
-/// Bounding spheres (centre, radius) of finished chunks of `CHUNK` points of the formed wire.
-/// The part is rigid, so they never change: they are kept from one bend to the next.
+/// The formed part as the body sweep sees it: its points (straights sampled every d/4 when
+/// the body has boxes) with their arc lengths, and bounding spheres (centre, radius) of finished
+/// chunks of `CHUNK` of them. The part is rigid, so the spheres are kept from bend to bend.
 #[derive(Debug, Default)]
-pub(super) struct Chunks(Vec<(Point3, f64)>);
+pub(super) struct Chunks {
+    points: Vec<Point3>,
+    s: Vec<f64>,
+    used: usize,
+    spheres: Vec<(Point3, f64)>,
+}
+
+impl Chunks {
+    /// Take the new points of the formed wire.
+    fn update(&mut self, formed: &[Point3], spacing: f64) {
+        for &x in &formed[self.used..] {
+            if let Some(&last) = self.points.last() {
+                let d = (x - last).norm();
+                let s0 = *self.s.last().unwrap_or(&0.0);
+                let pieces = if spacing > 0.0 {
+                    (d / spacing).ceil().max(1.0)
+                } else {
+                    1.0
+                };
+                let pieces = pieces as usize;
+                for i in 1..pieces {
+                    let f = i as f64 / pieces as f64;
+                    self.points.push(last + (x - last) * f);
+                    self.s.push(s0 + d * f);
+                }
+                self.points.push(x);
+                self.s.push(s0 + d);
+            } else {
+                self.points.push(x);
+                self.s.push(0.0);
+            }
+        }
+        self.used = formed.len();
+        while (self.spheres.len() + 1) * CHUNK < self.points.len() {
+            let k = self.spheres.len();
+            let pts = &self.points[k * CHUNK..(k + 1) * CHUNK];
+            let c =
+                Point3::from(pts.iter().fold(Vec3::zeros(), |a, q| a + q.coords) / CHUNK as f64);
+            let rad = pts.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
+            self.spheres.push((c, rad));
+        }
+    }
+}
+
+/// A point's sweep in the die frame: its coordinates, s = sgn(c), the swept angle |c| (rad)
+/// and the die radius.
+#[derive(Clone, Copy)]
+struct Sweep {
+    m: [f64; 3],
+    s: f64,
+    angle: f64,
+    r: f64,
+}
+
+impl Sweep {
+    /// (m_x, m_y)(α) = offset + cos α·p + sin α·q, as (offset, p, q) per coordinate.
+    fn xy(&self) -> [(f64, f64, f64); 2] {
+        let (wx, wy) = (self.m[0], self.m[1] - self.s * self.r);
+        [(0.0, wx, -self.s * wy), (self.s * self.r, wy, self.s * wx)]
+    }
+}
+
+/// The largest of k + p·cos α + q·sin α over α ∈ [0, a].
+fn sinusoid_max(k: f64, p: f64, q: f64, a: f64) -> f64 {
+    let at = |x: f64| k + p * x.cos() + q * x.sin();
+    let peak = q.atan2(p).rem_euclid(TAU);
+    let ends = at(0.0).max(at(a));
+    if peak <= a {
+        ends.max(k + p.hypot(q))
+    } else {
+        ends
+    }
+}
+
+/// The angles in (0, a) where k + p·cos α + q·sin α = level.
+fn sinusoid_roots(k: f64, p: f64, q: f64, level: f64, a: f64, out: &mut Vec<f64>) {
+    let amp = p.hypot(q);
+    if amp < 1e-15 {
+        return;
+    }
+    let c = (level - k) / amp;
+    if c.abs() > 1.0 {
+        return;
+    }
+    let g = q.atan2(p);
+    let d = c.acos();
+    for x in [g + d, g - d] {
+        let x = x.rem_euclid(TAU);
+        if x > 0.0 && x < a {
+            out.push(x);
+        }
+    }
+}
+
+/// How far past `shape`'s face the sweep takes the point, when more than `margin`.
+fn entered(shape: &Shape, sw: &Sweep, margin: f64) -> Option<f64> {
+    match shape {
+        Shape::HalfSpace { normal, offset_mm } => {
+            let l = (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
+            let [nx, ny, nz] = [normal[0] / l, normal[1] / l, normal[2] / l];
+            let [(kx, px, qx), (ky, py, qy)] = sw.xy();
+            let k = nx * kx + ny * ky + nz * sw.m[2];
+            let most = sinusoid_max(k, nx * px + ny * py, nx * qx + ny * qy, sw.angle);
+            let depth = most - offset_mm;
+            (depth > margin).then_some(depth)
+        }
+        Shape::Box { min_mm, max_mm } => {
+            let lo: Vec<f64> = min_mm.iter().map(|v| v + margin).collect();
+            let hi: Vec<f64> = max_mm.iter().map(|v| v - margin).collect();
+            if !(sw.m[2] > lo[2] && sw.m[2] < hi[2]) {
+                return None;
+            }
+            let xy = sw.xy();
+            let mut angles = vec![0.0, sw.angle];
+            for (a, &(k, p, q)) in xy.iter().enumerate() {
+                sinusoid_roots(k, p, q, lo[a], sw.angle, &mut angles);
+                sinusoid_roots(k, p, q, hi[a], sw.angle, &mut angles);
+            }
+            angles.sort_by(f64::total_cmp);
+            let mids: Vec<f64> = angles.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+            let depth_at = |al: f64| {
+                let c = xy.map(|(k, p, q)| k + p * al.cos() + q * al.sin());
+                let inside = (0..2).all(|a| c[a] > lo[a] && c[a] < hi[a]);
+                inside.then(|| {
+                    let pen = |a: usize, v: f64| (v - min_mm[a]).min(max_mm[a] - v);
+                    pen(0, c[0]).min(pen(1, c[1])).min(pen(2, sw.m[2]))
+                })
+            };
+            angles
+                .iter()
+                .chain(mids.iter())
+                .filter_map(|&al| depth_at(al))
+                .reduce(f64::max)
+        }
+    }
+}
 
 /// The formed part (`points`, the die at `p0`, the frame `frame` = [t n b]) swept about the die
-/// axis by α ∈ [0, |c|]: the deepest point that passes into the machine body
-/// (m_x < −head_depth − d/2), as a collision of the bend on `line`.
+/// axis by α ∈ [0, |c|]: the deepest point that passes into the machine body, as a collision of
+/// the bend on `line`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn sweep_body(
     points: &[Point3],
@@ -68,64 +220,45 @@ pub(super) fn sweep_body(
     c: f64,
     line: usize,
 ) -> Option<Collision> {
-    let t = frame.column(0).into_owned();
-    let n = frame.column(1).into_owned();
-    let sg = c.signum();
-    let sweep = c.abs().to_radians();
-    let r_die = die.radius;
-    let tol = die.diameter / 2.0;
-    let body = die.head_depth + tol;
-    // Lowest m_x a part point reaches during the sweep.
-    let min_x = |x: &Point3| -> f64 {
+    if die.body.shapes.is_empty() {
+        return None;
+    }
+    let d = die.diameter;
+    let boxes = die.body.has_boxes();
+    chunks.update(points, if boxes { 0.25 * d } else { 0.0 });
+    let (t, n, b) = (frame.column(0), frame.column(1), frame.column(2));
+    let sweep_of = |x: &Point3| {
         let rel = x - p0;
-        let mx = -rel.dot(&t);
-        // Polar coordinates about the die axis; mirror y for a negative bend so the sweep
-        // is always counter-clockwise.
-        let my = sg * rel.dot(&n) - r_die;
-        let r = (mx * mx + my * my).sqrt();
-        let psi = my.atan2(mx);
-        // Does ψ + α pass through π for α ∈ [0, sweep]?
-        let to_pi = (std::f64::consts::PI - psi).rem_euclid(std::f64::consts::TAU);
-        if to_pi <= sweep {
-            -r
-        } else {
-            (r * psi.cos()).min(r * (psi + sweep).cos())
+        Sweep {
+            m: [-rel.dot(&t), rel.dot(&n), -rel.dot(&b)],
+            s: c.signum(),
+            angle: c.abs().to_radians(),
+            r: die.radius,
         }
     };
-    // Bounding spheres of finished chunks of points (the part is rigid, so they never
-    // change): a chunk whose centre stays at m_x ≥ −body + radius cannot enter the body.
-    let done = points.len().saturating_sub(1) / CHUNK;
-    while chunks.0.len() < done {
-        let k = chunks.0.len();
-        let pts = &points[k * CHUNK..(k + 1) * CHUNK];
-        let c = pts.iter().fold(Vec3::zeros(), |a, q| a + q.coords) / CHUNK as f64;
-        let c = Point3::from(c);
-        let rad = pts.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
-        chunks.0.push((c, rad));
-    }
+    let sagitta = die.radius * (1.0 - (0.5 * die.chord_deg.to_radians()).cos());
     let mut deepest: Option<(f64, usize)> = None;
-    let mut check = |i: usize, x: &Point3| {
-        let m = min_x(x);
-        if m < -body {
-            let depth = -m - die.head_depth;
-            if deepest.is_none_or(|(d, _)| depth > d) {
-                deepest = Some((depth, i));
+    for shape in &die.body.shapes {
+        let margin = match shape {
+            Shape::HalfSpace { .. } => 0.5 * d - sagitta,
+            Shape::Box { .. } => 0.5 * d - 0.125 * d - sagitta,
+        };
+        let mut check = |i: usize| {
+            if let Some(depth) = entered(shape, &sweep_of(&chunks.points[i]), margin) {
+                if deepest.is_none_or(|(e, _)| depth > e) {
+                    deepest = Some((depth, i));
+                }
+            }
+        };
+        for (k, (centre, rad)) in chunks.spheres.iter().enumerate() {
+            if entered(shape, &sweep_of(centre), margin - rad).is_some() {
+                (k * CHUNK..(k + 1) * CHUNK).for_each(&mut check);
             }
         }
-    };
-    for (k, (c, rad)) in chunks.0.iter().enumerate() {
-        if min_x(c) - rad >= -body {
-            continue;
-        }
-        for (i, x) in points.iter().enumerate().skip(k * CHUNK).take(CHUNK) {
-            check(i, x);
-        }
-    }
-    for (i, x) in points.iter().enumerate().skip(chunks.0.len() * CHUNK) {
-        check(i, x);
+        (chunks.spheres.len() * CHUNK..chunks.points.len()).for_each(&mut check);
     }
     deepest.map(|(depth, i)| {
-        let s = arc_length_at(points, i);
+        let s = chunks.s[i];
         Collision {
             kind: "machine_body".into(),
             line,
@@ -209,11 +342,6 @@ pub(super) fn self_collisions(points: &[Point3], d: f64, radius: f64) -> Vec<Col
     out
 }
 
-/// Arc length of the formed wire at its point `i`.
-fn arc_length_at(points: &[Point3], i: usize) -> f64 {
-    crate::geom::polyline_length(&points[..=i]).abs()
-}
-
 #[cfg(test)]
 mod tests {
     use crate::machine::profile::Profile;
@@ -239,7 +367,7 @@ mod tests {
         assert!((c.distance_mm - (behind - 15.0)).abs() < 1e-6, "{c:?}");
         // Without the head's depth the body starts at the die face.
         let mut flat = p.clone();
-        flat.bending.head_depth_mm = 0.0;
+        flat.body = Some(crate::bend::Body::behind_die_face(0.0));
         let text = grbl_program(&[(40.0, 0.0, 150.0), (10.0, 0.0, 0.0)]);
         let r = simulate_text(&text, &flat, &sharp()).unwrap();
         assert!((r.collisions[0].distance_mm - behind).abs() < 1e-6);
@@ -275,5 +403,37 @@ mod tests {
             "{:?}",
             r.collisions
         );
+    }
+
+    #[test]
+    fn a_box_body_is_hit_by_one_bend_direction_and_between_samples() {
+        // A box beside the die at m_y ∈ [20, 40]: a 30 mm leg bent +90° (sharp) swings through
+        // (0, 20..30); bent −90° it swings to −m_y and clears it.
+        let mut p = Profile::load("grbl").unwrap();
+        p.body = Some(crate::bend::Body {
+            shapes: vec![crate::bend::Shape::Box {
+                min_mm: [-10.0, 20.0, -10.0],
+                max_mm: [10.0, 40.0, 10.0],
+            }],
+        });
+        let run = |p: &Profile, steps: &[(f64, f64, f64)]| {
+            simulate_text(&grbl_program(steps), p, &sharp())
+                .unwrap()
+                .collisions
+                .into_iter()
+                .filter(|c| c.kind == "machine_body")
+                .count()
+        };
+        assert_eq!(run(&p, &[(30.0, 0.0, 90.0), (10.0, 0.0, 0.0)]), 1);
+        assert_eq!(run(&p, &[(30.0, 0.0, -90.0), (10.0, 0.0, 0.0)]), 0);
+        assert_eq!(run(&p, &[(15.0, 0.0, 90.0), (10.0, 0.0, 0.0)]), 0);
+        // A small box swept only by the middle of a 60 mm straight (its ends miss it).
+        p.body = Some(crate::bend::Body {
+            shapes: vec![crate::bend::Shape::Box {
+                min_mm: [-2.0, 29.0, -2.0],
+                max_mm: [2.0, 31.0, 2.0],
+            }],
+        });
+        assert_eq!(run(&p, &[(60.0, 0.0, 90.0), (10.0, 0.0, 0.0)]), 1);
     }
 }

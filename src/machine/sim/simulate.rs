@@ -188,7 +188,8 @@ impl Simulator {
                     .unwrap_or(profile.bending.die_radius_mm)
                     .max(0.0),
                 diameter: profile.wire.diameter_mm,
-                head_depth: profile.bending.head_depth_mm,
+                body: profile.body(),
+                chord_deg: ARC_STEP_DEG,
             },
             both_ways: profile.bending.both_directions,
             pin_max: a.pin_max_deg,
