@@ -74,7 +74,7 @@
 //! ```
 //! # use wireart::geom::Point3;
 //! # let p = |x: f64, y: f64| Point3::new(x, y, 0.0);
-//! # let network = wireart::WireNetwork::from_polylines(vec![vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)]]);
+//! # let network = wireart::WireNetwork::from_polylines(vec![vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(2.0, 1.0)]]);
 //! # let wires = wireart::paths::decompose(&network, &Default::default())?;
 //! use wireart::machine::Profile;
 //! let profile = Profile::load("grbl")?;
@@ -89,7 +89,7 @@
 //! ```
 //! # use wireart::geom::Point3;
 //! # let p = |x: f64, y: f64| Point3::new(x, y, 0.0);
-//! # let network = wireart::WireNetwork::from_polylines(vec![vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)]]);
+//! # let network = wireart::WireNetwork::from_polylines(vec![vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(2.0, 1.0)]]);
 //! # let wires = wireart::paths::decompose(&network, &Default::default())?;
 //! # let profile = wireart::machine::Profile::load("grbl")?;
 //! # let plan = wireart::bend::plan(&wires, &Default::default(), &profile.limits())?;
@@ -107,7 +107,7 @@
 //! ```
 //! # use wireart::geom::Point3;
 //! # let p = |x: f64, y: f64| Point3::new(x, y, 0.0);
-//! # let network = wireart::WireNetwork::from_polylines(vec![vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)]]);
+//! # let network = wireart::WireNetwork::from_polylines(vec![vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(2.0, 1.0)]]);
 //! # let wires = wireart::paths::decompose(&network, &Default::default())?;
 //! # let profile = wireart::machine::Profile::load("grbl")?;
 //! # let plan = wireart::bend::plan(&wires, &Default::default(), &profile.limits())?;

@@ -8,7 +8,8 @@ mod common;
 use common::{stderr, wireart_in};
 use std::path::Path;
 
-/// Plan `paths` for `profile` at 150 mm and emit its one wire; the plan and program texts.
+/// Plan `paths` for `profile` at 150 mm in one piece (no cuts: a bend into the machine body is
+/// marked to be bent by hand) and emit its one wire; the plan and program texts.
 fn plan_and_program(dir: &Path, paths: &str, profile: &str) -> (String, String) {
     let src = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/golden")
@@ -20,6 +21,8 @@ fn plan_and_program(dir: &Path, paths: &str, profile: &str) -> (String, String) 
             "--profile",
             profile,
             "--allow-violations",
+            "--no-cuts",
+            "--allow-collisions",
             "-q",
             "-o",
             "plan.json",

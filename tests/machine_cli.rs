@@ -42,6 +42,7 @@ fn chair(profile: &Profile) -> WirePlan {
             step(30.0 - r, 0.0, 0.0),
         ],
         joints: vec![],
+        by_hand: vec![],
     }
 }
 

@@ -43,8 +43,12 @@ fn random_polylines_round_trip_within_the_plan_deviation() {
                 }],
                 meta: Default::default(),
             };
+            // In one piece, bends into the body kept: the planner's body check is compared
+            // with the simulator's below.
             let opts = PlanOptions {
                 allow_violations: true,
+                cuts: false,
+                allow_collisions: true,
                 ..PlanOptions::default()
             };
             let bp = plan(&paths, &opts, &profile.limits()).unwrap();

@@ -44,6 +44,7 @@ fn program(profile: &str, flat: bool) -> String {
         warnings: vec![],
         steps,
         joints: vec![],
+        by_hand: vec![],
     };
     let p = Profile::load(profile).unwrap();
     emit(&wire, 1, 1, &p).unwrap().to_text()

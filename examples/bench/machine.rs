@@ -53,6 +53,7 @@ fn helix(p: &Profile, bends: usize) -> WirePlan {
         warnings: vec![],
         steps,
         joints: vec![],
+        by_hand: vec![],
     }
 }
 

@@ -52,6 +52,22 @@ pub enum PlanError {
         .0.first().map(|v| v.to_string()).unwrap_or_default(),
         if .0.len() > 1 { format!(" (and {} more)", .0.len() - 1) } else { String::new() })]
     Limits(Vec<Violation>),
+    /// Bends that swing the formed wire into the machine body.
+    #[error("{}{}: the formed wire would hit the machine; {}",
+        .list.first().map(|v| v.to_string()).unwrap_or_default(),
+        if .list.len() > 1 { format!(" (and {} more)", .list.len() - 1) } else { String::new() },
+        if *.cuts {
+            "pass --allow-collisions to bend these by hand (the program pauses before each)"
+        } else {
+            "allow cuts (drop --no-cuts) to cut such wires into formable pieces, or pass \
+             --allow-collisions to bend these by hand"
+        })]
+    Collisions {
+        /// The colliding bends, by wire and step.
+        list: Vec<Violation>,
+        /// Whether cutting was allowed (the message says what to try).
+        cuts: bool,
+    },
     /// A plan file could not be read.
     #[error("{path}: cannot read: {source}")]
     Io {

@@ -51,12 +51,22 @@ pub struct StartFrame {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Joint {
-    /// Network node index.
+    /// Network node index; for a cut away from any node, [`Joint::CUT_NODE_BASE`] + the cut's
+    /// number, so the two wires of a cut share the key as wires at a junction do.
     pub node: usize,
     /// Distance along the target path from its start, in mm.
     pub s_mm: f64,
     /// Position in mm, in the model's frame (scaled).
     pub point_mm: [f64; 3],
+    /// The kit-wide number of the cut made here (a path cut so each piece can be formed), if
+    /// the joint is a cut (absent in older plans).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cut: Option<usize>,
+}
+
+impl Joint {
+    /// `node` of a cut joint away from any network node: this plus the cut's number.
+    pub const CUT_NODE_BASE: usize = 1_000_000_000;
 }
 
 /// The plan of one wire.
@@ -82,9 +92,13 @@ pub struct WirePlan {
     pub start: Option<StartFrame>,
     /// The bending sequence.
     pub steps: Vec<Step>,
-    /// Junctions with other wires.
+    /// Junctions with other wires, and the cuts that end this wire.
     #[serde(default)]
     pub joints: Vec<Joint>,
+    /// 1-based steps whose bend swings the formed wire into the machine body, planned with
+    /// `--allow-collisions`: the program pauses before each, to bend it by hand.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub by_hand: Vec<usize>,
 }
 
 impl WirePlan {
@@ -158,13 +172,18 @@ fn push_wire(o: &mut String, w: &WirePlan) {
     push_array(o, "steps", steps, false);
     let joints = w.joints.iter().map(|j| {
         format!(
-            "{{\"node\": {}, \"s_mm\": {}, \"point_mm\": {}}}",
+            "{{\"node\": {}, \"s_mm\": {}, \"point_mm\": {}{}}}",
             j.node,
             fixed(j.s_mm, 4),
-            point(&j.point_mm)
+            point(&j.point_mm),
+            j.cut.map(|c| format!(", \"cut\": {c}")).unwrap_or_default()
         )
     });
-    push_array(o, "joints", joints, true);
+    let by_hand = !w.by_hand.is_empty();
+    push_array(o, "joints", joints, !by_hand);
+    if by_hand {
+        push_array(o, "by_hand", w.by_hand.iter().map(|k| k.to_string()), true);
+    }
     o.push_str("    }");
 }
 
@@ -380,7 +399,9 @@ mod tests {
                     node: 4,
                     s_mm: 12.5,
                     point_mm: [1.0, 2.0, 3.0],
+                    cut: None,
                 }],
+                by_hand: vec![],
             }],
         }
     }

@@ -182,7 +182,7 @@ mod table {
     impl Classify for PlanError {
         fn exit(&self) -> Exit {
             match self {
-                PlanError::Limits(_) => Exit::Check,
+                PlanError::Limits(_) | PlanError::Collisions { .. } => Exit::Check,
                 PlanError::BadOption { .. } => Exit::Usage,
                 PlanError::Output(_) => Exit::Output,
                 _ => Exit::Input,

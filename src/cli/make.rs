@@ -103,6 +103,14 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     let load_s = t.elapsed().as_secs_f64();
     let opts = options(&args, profile, &model_name)?;
     let made = kit::make(&loaded.mesh, &opts, &bar).classified()?;
+    if made.report.colliding_bends > made.report.bends_by_hand && !args.plan.allow_collisions {
+        return Err(anyhow::anyhow!(
+            "the simulation finds {} bend(s) that swing the formed wire into the machine body; \
+             nothing written (pass --allow-collisions to bend them by hand)",
+            made.report.colliding_bends
+        ))
+        .exit_code(Exit::Check);
+    }
     let dest = made.write(out).classified()?;
     if !ctx.quiet {
         print_summary(&made, load_s, &dest);
@@ -119,17 +127,23 @@ fn print_summary(made: &Kit, load_s: f64, dest: &Path) {
         r.method, r.profile, r.size_mm
     );
     println!(
-        "wires      {} (lower bound {}), {} bends, {:.0} mm of wire ({:.0} mm to cut)",
+        "wires      {} (lower bound {}; {} before cutting, {} cut joints), {} bends, {:.0} mm of \
+         wire ({:.0} mm to cut)",
         r.wires,
         r.wires_lower_bound,
+        r.wires_before_cuts,
+        r.joints_added,
         r.bends,
         made.developed_length_mm(),
         made.cut_length_mm()
     );
     println!(
-        "deviation  plan {:.3} mm, simulated {:.3} mm; {} collisions, {} limit violations",
+        "deviation  plan {:.3} mm, simulated {:.3} mm; {} bends into the machine body ({} by \
+         hand), {} collisions, {} limit violations",
         made.max_plan_deviation_mm(),
         made.max_simulated_deviation_mm(),
+        r.colliding_bends,
+        r.bends_by_hand,
         r.collisions,
         r.violations
     );

@@ -22,6 +22,13 @@ pub struct PlanStageArgs {
     /// Write the plan even when a wire breaks the machine's limits (they become warnings).
     #[arg(long)]
     pub allow_violations: bool,
+    /// Do not cut a path into pieces where the formed wire would swing into the machine body.
+    #[arg(long)]
+    pub no_cuts: bool,
+    /// Keep bends that swing the formed wire into the machine body: the program pauses before
+    /// each so it can be bent by hand (without this, such bends fail with exit code 3).
+    #[arg(long)]
+    pub allow_collisions: bool,
 }
 
 impl PlanStageArgs {
@@ -32,6 +39,8 @@ impl PlanStageArgs {
             pitch_mm: self.pitch,
             tolerance_mm: self.tolerance,
             allow_violations: self.allow_violations,
+            cuts: !self.no_cuts,
+            allow_collisions: self.allow_collisions,
             ..PlanOptions::default()
         }
     }

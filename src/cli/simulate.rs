@@ -46,9 +46,14 @@ pub struct Args {
     /// Write the JSON report to a file.
     #[arg(long)]
     report: Option<PathBuf>,
-    /// Exit with code 3 when the wire collides with the machine or itself.
+    /// Exit with code 3 when the wire collides with the machine or itself (a collision with
+    /// the machine body fails anyway, unless --allow-collisions).
     #[arg(long)]
     fail_on_collision: bool,
+    /// Do not fail when a bend swings the formed wire into the machine body (a program made
+    /// with --allow-collisions pauses before each such bend, for bending by hand).
+    #[arg(long)]
+    allow_collisions: bool,
     /// `--serve`: the simulator behind a pseudo-terminal (src/cli/serve.rs); `program` is
     /// optional for that reason.
     #[command(flatten)]
@@ -141,6 +146,14 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     };
     if args.fail_on_collision {
         failures.extend(report.collisions.iter().map(|c| c.message.clone()));
+    } else if !args.allow_collisions {
+        failures.extend(
+            report
+                .collisions
+                .iter()
+                .filter(|c| c.kind == "machine_body")
+                .map(|c| format!("{} (pass --allow-collisions to accept it)", c.message)),
+        );
     }
     let json = report.to_json(comparison.as_ref());
     let json_text = serde_json::to_string_pretty(&json).expect("json") + "\n";

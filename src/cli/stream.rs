@@ -46,6 +46,9 @@ pub struct Args {
     /// Check the programs, profile and journal without opening a port.
     #[arg(long)]
     dry_run: bool,
+    /// With --dry-run: do not fail when a bend swings the formed wire into the machine body.
+    #[arg(long)]
+    allow_collisions: bool,
     /// GRBL pacing: `counting` (fill GRBL's 127-byte receive buffer) or `wait` (one line at a time).
     #[arg(long, default_value = "counting")]
     flow: String,
@@ -79,7 +82,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     }
     let baud = args.baud.unwrap_or(profile.serial.baud);
     if args.dry_run {
-        return dry_run(&job, &profile, baud, ctx);
+        return dry_run(&job, &profile, baud, args.allow_collisions, ctx);
     }
     let port_name = args
         .port
@@ -166,8 +169,16 @@ fn print_resume(job: &StreamJob) {
 }
 
 /// `--dry-run`: every program on the simulated machine, and what streaming would send.
-fn dry_run(job: &StreamJob, profile: &Profile, baud: u32, ctx: Ctx) -> anyhow::Result<()> {
+fn dry_run(
+    job: &StreamJob,
+    profile: &Profile,
+    baud: u32,
+    allow_collisions: bool,
+    ctx: Ctx,
+) -> anyhow::Result<()> {
+    let mut body = 0;
     job.dry_run(profile, |r| {
+        body += r.body_collisions;
         println!(
             "{}: {} bends, developed {:.2} mm, {} violations, {} collisions (offline simulation)",
             r.path.display(),
@@ -187,6 +198,13 @@ fn dry_run(job: &StreamJob, profile: &Profile, baud: u32, ctx: Ctx) -> anyhow::R
         job.protocol,
         job.journal_path.display()
     );
+    if body > 0 && !allow_collisions {
+        return Err(anyhow::anyhow!(
+            "{body} bend(s) swing the formed wire into the machine body: re-plan (cuts on), or \
+             pass --allow-collisions for programs that pause before each such bend"
+        ))
+        .exit_code(Exit::Check);
+    }
     if job.resumed.is_none() && job.journal_path.exists() && !ctx.force {
         return Err(anyhow::anyhow!(
             "journal {} exists: resume with --resume, or pass --force to start over",

@@ -124,8 +124,10 @@ pub struct WireProgram {
     pub simulation: serde_json::Value,
     /// Largest distance between the simulated wire and its plan, mm.
     pub deviation_mm: f64,
-    /// Bends whose swing entered the machine body in the simulation.
+    /// Collisions in the simulation (bends into the machine body, the wire through itself).
     pub collisions: usize,
+    /// Bends whose swing entered the machine body in the simulation.
+    pub body_collisions: usize,
     /// Machine limits the simulation saw broken.
     pub violations: usize,
 }
@@ -199,14 +201,15 @@ pub fn make(mesh: &Mesh, opts: &KitOptions, progress: &dyn Progress) -> Result<K
     let programs = programs(&plan, &opts.profile)?;
     timer.lap("emit+simulate");
     let sheets = sheets(&plan, &sheet_options(&opts.profile))?;
-    let preview_svg = preview_svg(&scene(mesh, &paths, &opts.model_name), &Default::default())?;
+    let preview_svg = preview_svg(&scene(mesh, &plan, &opts.model_name), &Default::default())?;
     let preview_png = png::render(&preview_svg, 1200)?.png().to_vec();
     let tubes_obj = tubes(&plan, &opts.profile);
     timer.lap("sheets+preview");
     let eval = eval::evaluate(mesh, &network, &opts.model_name, &opts.eval)?;
     timer.lap("eval");
     let simulation = Simulation::of(&opts.profile, &programs);
-    let report = KitReport::new(mesh, &network, &plan, &simulation, &eval, &sheets, opts);
+    let mut report = KitReport::new(mesh, &network, &plan, &simulation, &eval, &sheets, opts);
+    report.wires_before_cuts = paths.paths.len();
     Ok(Kit {
         network,
         paths,
@@ -272,6 +275,11 @@ fn programs(plan: &BendPlan, profile: &Profile) -> Result<Vec<WireProgram>, KitE
             simulation,
             deviation_mm: cmp.deviation_mm,
             collisions: run.collisions.len(),
+            body_collisions: run
+                .collisions
+                .iter()
+                .filter(|c| c.kind == "machine_body")
+                .count(),
             violations: run.violations.len(),
         });
     }
@@ -288,14 +296,18 @@ fn sheet_options(profile: &Profile) -> SheetOptions {
     }
 }
 
-/// The preview's scene: the paths over the model, in the model's frame.
-fn scene(mesh: &Mesh, paths: &PathSet, title: &str) -> Scene {
+/// The preview's scene: the planned wires (the paths, cut into pieces where the machine body
+/// needs it) over the model, in the model's frame.
+fn scene(mesh: &Mesh, plan: &BendPlan, title: &str) -> Scene {
     let arr = |p: &crate::Point3| [p.x, p.y, p.z];
     Scene {
-        wires: paths
-            .paths
+        wires: plan
+            .wires
             .iter()
-            .map(|p| p.points.iter().map(arr).collect())
+            .map(|w| {
+                let k = 1.0 / w.mm_per_unit;
+                w.target_mm.iter().map(|p| p.map(|x| x * k)).collect()
+            })
             .collect(),
         triangles: (0..mesh.triangles.len())
             .map(|t| mesh.corners(t).map(|p| arr(&p)))

@@ -22,8 +22,10 @@ pub struct Simulation {
     pub wires: Vec<serde_json::Value>,
     /// Largest simulated deviation from the plan over all wires, mm.
     pub max_deviation_mm: f64,
-    /// Colliding bends over all wires.
+    /// Collisions over all wires (bends into the machine body, the wire through itself).
     pub collisions: usize,
+    /// Bends that swing the formed wire into the machine body, over all wires.
+    pub body_collisions: usize,
     /// Limit violations over all wires.
     pub violations: usize,
 }
@@ -37,6 +39,7 @@ impl Simulation {
             wires: programs.iter().map(|p| p.simulation.clone()).collect(),
             max_deviation_mm: round_to(max_deviation(programs), 4),
             collisions: programs.iter().map(|p| p.collisions).sum(),
+            body_collisions: programs.iter().map(|p| p.body_collisions).sum(),
             violations: programs.iter().map(|p| p.violations).sum(),
         }
     }
@@ -83,6 +86,10 @@ pub struct KitReport {
     pub network: NetworkCounts,
     /// Wires in the kit.
     pub wires: usize,
+    /// Paths before any was cut so its pieces can be formed (or split for the stock).
+    pub wires_before_cuts: usize,
+    /// Cut joints: where a path was cut so each piece clears the machine body.
+    pub joints_added: usize,
     /// The fewest wires any decomposition of the network can have.
     pub wires_lower_bound: usize,
     /// Bends over all wires.
@@ -95,8 +102,12 @@ pub struct KitReport {
     pub max_plan_deviation_mm: f64,
     /// Largest simulated deviation, mm.
     pub max_simulated_deviation_mm: f64,
-    /// Colliding bends in the simulation.
+    /// Collisions in the simulation (bends into the machine body, the wire through itself).
     pub collisions: usize,
+    /// Bends that swing the formed wire into the machine body in the simulation.
+    pub colliding_bends: usize,
+    /// Bends planned to be guided by hand (`--allow-collisions`): the program pauses before each.
+    pub bends_by_hand: usize,
     /// Limit violations in the simulation.
     pub violations: usize,
     /// Plan warnings, each prefixed with its 1-based wire number.
@@ -134,6 +145,8 @@ impl KitReport {
                 curves: network.curves.len(),
             },
             wires: wires.len(),
+            wires_before_cuts: wires.len(),
+            joints_added: cut_count(plan),
             wires_lower_bound: crate::paths::lower_bound(network),
             bends: plan.bend_count(),
             developed_length_mm: round_to(wires.iter().map(|w| w.developed_length_mm).sum(), 2),
@@ -141,12 +154,24 @@ impl KitReport {
             max_plan_deviation_mm: round_to(max_plan_deviation(plan), 4),
             max_simulated_deviation_mm: simulation.max_deviation_mm,
             collisions: simulation.collisions,
+            colliding_bends: simulation.body_collisions,
+            bends_by_hand: wires.iter().map(|w| w.by_hand.len()).sum(),
             violations: simulation.violations,
             warnings: warnings(plan),
             eval: eval.clone(),
             files: files(wires.len(), sheets),
         }
     }
+}
+
+/// The number of cut joints of a plan (each cut is listed by both wires it joins).
+fn cut_count(plan: &BendPlan) -> usize {
+    let cuts: std::collections::BTreeSet<usize> = plan
+        .wires
+        .iter()
+        .flat_map(|w| w.joints.iter().filter_map(|j| j.cut))
+        .collect();
+    cuts.len()
 }
 
 /// The largest planned deviation over all wires, mm.

@@ -892,6 +892,7 @@ mod tests {
             warnings: vec![],
             steps,
             joints: vec![],
+            by_hand: vec![],
         }
     }
 

@@ -42,6 +42,8 @@ pub struct JunctionMark {
     /// The other wires (1-based numbers) meeting here, sorted; this wire's own number when
     /// it passes the node twice.
     pub with: Vec<usize>,
+    /// The kit-wide cut number when the joint is a cut (a path cut so its pieces can be formed).
+    pub cut: Option<usize>,
 }
 
 /// Junction letters of a plan: node → letter, and per wire its marks in order along the wire.
@@ -89,6 +91,7 @@ pub fn junctions(plan: &BendPlan) -> Junctions {
                 point_mm: j.point_mm,
                 s_mm: j.s_mm,
                 with,
+                cut: j.cut,
             });
         }
         marks.sort_by(|a, b| a.s_mm.total_cmp(&b.s_mm).then(a.node.cmp(&b.node)));
@@ -190,6 +193,7 @@ mod tests {
             warnings: vec![],
             steps: vec![],
             joints,
+            by_hand: vec![],
         }
     }
 
@@ -199,6 +203,7 @@ mod tests {
             node,
             s_mm: s,
             point_mm: [s, 0.0, 0.0],
+            cut: None,
         };
         let plan = BendPlan {
             version: 1,

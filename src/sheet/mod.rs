@@ -294,6 +294,7 @@ mod tests {
             warnings: vec![],
             steps: vec![],
             joints: vec![],
+            by_hand: vec![],
         };
         plan.wires = vec![w.clone()];
         let e = sheets(&plan, &opts).unwrap_err().to_string();
@@ -347,6 +348,7 @@ mod tests {
                 },
             ],
             joints: vec![],
+            by_hand: vec![],
         };
         let b = bend_points(&w);
         assert_eq!(b.len(), 1);

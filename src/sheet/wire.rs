@@ -126,8 +126,13 @@ pub fn wire_pages(plan: &BendPlan, i: usize, jn: &Junctions, opts: &SheetOptions
             .iter()
             .map(|m| {
                 let with: Vec<String> = m.with.iter().map(|o| o.to_string()).collect();
+                let what = if m.cut.is_some() {
+                    "cut joint: joins wire"
+                } else {
+                    "wire"
+                };
                 format!(
-                    "{} at {} mm (wire {})",
+                    "{} at {} mm ({what} {})",
                     m.label,
                     table::fixed(m.s_mm, 1),
                     with.join(", ")
@@ -136,6 +141,18 @@ pub fn wire_pages(plan: &BendPlan, i: usize, jn: &Junctions, opts: &SheetOptions
             .collect();
         notes.extend(wrap(
             &format!("Junctions: {}.", parts.join("; ")),
+            TEXT,
+            content_w,
+        ));
+    }
+    if !w.by_hand.is_empty() {
+        let steps: Vec<String> = w.by_hand.iter().map(|k| k.to_string()).collect();
+        notes.extend(wrap(
+            &format!(
+                "BY HAND: the bend(s) of step(s) {} swing the formed wire into the machine; the \
+                 program pauses before each: hold the formed wire clear while it bends.",
+                steps.join(", ")
+            ),
             TEXT,
             content_w,
         ));

@@ -25,6 +25,9 @@ G1 X47.971 F2000
 G1 Y90.000 F7200
 G1 Z97.400 F3600
 G1 Z-97.400 F3600
+(BY HAND: bend 5 swings the formed wire 86.2 mm into the machine)
+(hold the formed wire clear while it bends, then resume)
+M0
 (bend 5 of 5: feed 58.686 roll -90.000 bend 90.000 cmd 97.400)
 G1 X58.686 F2000
 G1 Y-90.000 F7200

@@ -27,6 +27,9 @@ G1 E47.571 F1800
 G1 X-56.310 F6000
 G1 Y97.000 F3000
 G1 Y0.000 F3000
+; BY HAND: bend 5 swings the formed wire 85.0 mm into the machine
+; hold the formed wire clear while it bends, then resume
+M0
 ; bend 5 of 5: feed 58.286 roll -90.000 bend 90.000 cmd 97.000
 G1 E58.286 F1800
 G1 X-146.310 F6000

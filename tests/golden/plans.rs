@@ -88,6 +88,7 @@ pub fn wire(pts: &[P], r: f64) -> WirePlan {
         warnings: vec![],
         steps,
         joints: vec![],
+        by_hand: vec![],
     }
 }
 
@@ -124,6 +125,7 @@ pub fn plan(wires: Vec<WirePlan>) -> BendPlan {
                     node: ids[&key(p)],
                     s_mm: s,
                     point_mm: *p,
+                    cut: None,
                 });
             }
         }

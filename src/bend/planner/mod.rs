@@ -24,6 +24,7 @@ use crate::paths::PathSet;
 use piece::plan_piece;
 use std::collections::BTreeMap;
 
+mod cut;
 mod piece;
 
 /// Options of the planning stage.
@@ -43,6 +44,12 @@ pub struct PlanOptions {
     pub refine: bool,
     /// Write violations as warnings instead of failing (default false).
     pub allow_violations: bool,
+    /// Cut a path into the fewest formable pieces where no feed end and no roll/bend pair
+    /// keeps the formed wire out of the machine body (default true; `--no-cuts` turns it off).
+    pub cuts: bool,
+    /// Plan bends that still swing the formed wire into the machine body, marking them to be
+    /// bent by hand, instead of failing with [`PlanError::Collisions`] (default false).
+    pub allow_collisions: bool,
 }
 
 impl Default for PlanOptions {
@@ -55,6 +62,8 @@ impl Default for PlanOptions {
             min_bend_deg: 0.1,
             refine: true,
             allow_violations: false,
+            cuts: true,
+            allow_collisions: false,
         }
     }
 }
@@ -79,11 +88,13 @@ struct Ctx<'a> {
     node_count: &'a BTreeMap<usize, usize>,
 }
 
-/// One piece of a path to plan: points in mm and the nodes on it (node, point index).
+/// One piece of a path to plan: points in mm, the nodes on it (node, point index) and the
+/// cuts that end it (kit-wide cut number, point index).
 #[derive(Clone)]
 struct Piece {
     points: Vec<Point3>,
     nodes: Vec<(usize, usize)>,
+    cuts: Vec<(usize, usize)>,
     warnings: Vec<String>,
 }
 
@@ -92,12 +103,15 @@ impl Piece {
         let n = self.points.len();
         let mut points = self.points.clone();
         points.reverse();
-        let mut nodes: Vec<(usize, usize)> =
-            self.nodes.iter().map(|&(id, i)| (id, n - 1 - i)).collect();
-        nodes.reverse();
+        let flip = |list: &[(usize, usize)]| {
+            let mut v: Vec<(usize, usize)> = list.iter().map(|&(id, i)| (id, n - 1 - i)).collect();
+            v.reverse();
+            v
+        };
         Piece {
             points,
-            nodes,
+            nodes: flip(&self.nodes),
+            cuts: flip(&self.cuts),
             warnings: self.warnings.clone(),
         }
     }
@@ -108,6 +122,10 @@ struct Planned {
     wire: WirePlan,
     violations: Vec<(Option<usize>, String)>,
     roll_violation: bool,
+    /// The bends that swing the formed part into the machine body.
+    body: Vec<clearance::BodyHit>,
+    /// The discretised corners the steps bend at (step k bends at corner k + 1), mm.
+    corners: Vec<Point3>,
 }
 
 /// Plan every path of `paths` for the machine `limits`.
@@ -135,10 +153,13 @@ pub fn plan(
     };
     let mut wires = Vec::new();
     let mut violations = Vec::new();
+    let mut collisions = Vec::new();
+    let mut next_cut = 1;
     for (pi, p) in paths.paths.iter().enumerate() {
         let piece = Piece {
             points: p.points.iter().map(|q| q * mm_per_unit).collect(),
             nodes: p.nodes.iter().map(|n| (n.node, n.point)).collect(),
+            cuts: Vec::new(),
             warnings: Vec::new(),
         };
         if dedup(&piece.points, 1e-9).len() < 2 {
@@ -147,9 +168,24 @@ pub fn plan(
                 msg: "all its points coincide; a wire needs length".into(),
             });
         }
-        for planned in plan_path(&ctx, piece, pi + 1, 0) {
+        for planned in plan_path(&ctx, piece, pi + 1, 0, &mut next_cut) {
             let n = wires.len() + 1;
             let mut w = planned.wire;
+            for h in &planned.body {
+                let v = Violation {
+                    wire: n,
+                    step: Some(h.step + 1),
+                    msg: format!(
+                        "the bend swings the formed wire {:.1} mm into the machine body",
+                        h.depth_mm
+                    ),
+                };
+                if opts.allow_collisions {
+                    w.by_hand.push(h.step + 1);
+                } else {
+                    collisions.push(v);
+                }
+            }
             for (step, msg) in planned.violations {
                 let v = Violation { wire: n, step, msg };
                 if opts.allow_violations {
@@ -163,6 +199,12 @@ pub fn plan(
     }
     if !violations.is_empty() {
         return Err(PlanError::Limits(violations));
+    }
+    if !collisions.is_empty() {
+        return Err(PlanError::Collisions {
+            list: collisions,
+            cuts: opts.cuts,
+        });
     }
     Ok(BendPlan {
         version: 1,
@@ -274,11 +316,26 @@ fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
     Ok(())
 }
 
-/// Plan one path: forward, else from the other end; split at a node when too long.
-fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Planned> {
+/// Plan one path: forward, else from the other end; cut into formable pieces where the formed
+/// wire would swing into the machine body; split at a node when too long for the stock.
+fn plan_path(
+    ctx: &Ctx,
+    piece: Piece,
+    path_no: usize,
+    depth: usize,
+    next_cut: &mut usize,
+) -> Vec<Planned> {
     let mut planned = plan_piece(ctx, &piece);
     let (other, from_other_end) = other_end_for_roll(ctx, &piece, &mut planned);
     let body = other_end_for_body(ctx, &piece, &mut planned, other, from_other_end);
+    if !body.is_empty() && ctx.opts.cuts && depth < 8 {
+        if let Some(pieces) = cut::formable_pieces(ctx, &piece, path_no, next_cut) {
+            return pieces
+                .into_iter()
+                .flat_map(|p| plan_path(ctx, p, path_no, depth + 1, next_cut))
+                .collect();
+        }
+    }
     if let Some(first) = body.first() {
         let deepest = body.iter().map(|h| h.depth_mm).fold(0.0, f64::max);
         planned.wire.warnings.push(format!(
@@ -292,7 +349,7 @@ fn plan_path(ctx: &Ctx, piece: Piece, path_no: usize, depth: usize) -> Vec<Plann
         if let Some(halves) = split_for_stock(ctx, &piece, &planned, path_no) {
             return halves
                 .into_iter()
-                .flat_map(|h| plan_path(ctx, h, path_no, depth + 1))
+                .flat_map(|h| plan_path(ctx, h, path_no, depth + 1, next_cut))
                 .collect();
         }
     }
@@ -339,14 +396,7 @@ fn other_end_for_body(
     other: Option<Planned>,
     from_other_end: bool,
 ) -> Vec<clearance::BodyHit> {
-    let hits = |p: &Planned| {
-        clearance::body_hits(
-            &p.wire.steps,
-            ctx.limits.die_radius_mm,
-            &ctx.limits.body,
-            ctx.limits.wire_diameter_mm,
-        )
-    };
+    let hits = |p: &Planned| p.body.clone();
     let mut body = hits(planned);
     if !body.is_empty() && !from_other_end {
         let rev = other.unwrap_or_else(|| plan_piece(ctx, &piece.reversed()));
@@ -400,14 +450,16 @@ fn split_for_stock(
         let (lo, hi) = (range.start, range.end);
         let mut w = piece.warnings.clone();
         w.push(note.clone());
-        halves.push(Piece {
-            points: piece.points[lo..hi].to_vec(),
-            nodes: piece
-                .nodes
-                .iter()
+        let part = |list: &[(usize, usize)]| {
+            list.iter()
                 .filter(|&&(_, j)| j >= lo && j < hi)
                 .map(|&(id, j)| (id, j - first))
-                .collect(),
+                .collect()
+        };
+        halves.push(Piece {
+            points: piece.points[lo..hi].to_vec(),
+            nodes: part(&piece.nodes),
+            cuts: part(&piece.cuts),
             warnings: w,
         });
     }

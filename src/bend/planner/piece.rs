@@ -6,10 +6,11 @@
 //! message: what it could not do), in the order the steps run.
 
 use super::{Ctx, Piece, Planned};
+use crate::bend::clearance::{BodyHit, Clearance};
 use crate::bend::discretize::{
     arclength, dedup, discretize, discretize_smoothed, Discretized, Params,
 };
-use crate::bend::frame::arc_length;
+use crate::bend::frame::{arc_length, normalize_deg};
 use crate::bend::limits::MachineLimits;
 use crate::bend::plan::{round_to, Joint, StartFrame, Step, WirePlan};
 use crate::bend::steps::{start_frame, steps, RollRule};
@@ -30,6 +31,7 @@ pub(super) fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
         check_no_roll(lim, &mut st, &mut violations);
     }
     compensate_springback(lim, &mut st, &mut warnings);
+    let body = clear_body(lim, &mut st, &mut warnings);
     check_step_limits(lim, &st, &mut violations);
     let lengths = lengths(lim, &st, d.deviation + extra_dev, &mut violations);
     fit_warnings(ctx, &d, &target, &lengths, &mut warnings);
@@ -37,7 +39,47 @@ pub(super) fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
         wire: wire_plan(ctx, piece, &d, &st, &lengths, warnings),
         violations,
         roll_violation,
+        body,
+        corners: d.corners,
     }
+}
+
+/// The bends that swing the formed part into the machine body. Where the body is not
+/// symmetric about the feed axis and the machine bends both ways, a bend that hits with its
+/// (φ, θ) and clears with (φ + 180°, −θ) takes the latter, and the next roll takes back the
+/// 180° (kept only when a limited roll axis stays in range).
+fn clear_body(lim: &MachineLimits, st: &mut [Step], warnings: &mut Vec<String>) -> Vec<BodyHit> {
+    let check = Clearance {
+        r_die: lim.die_radius_mm,
+        diameter: lim.wire_diameter_mm,
+        body: &lim.body,
+    };
+    let may_flip = lim.bends_both_ways && lim.can_rotate && !lim.body.symmetric_about_feed_axis();
+    let o = check.orient(st, may_flip);
+    let mut flipped = 0;
+    for k in (0..st.len().saturating_sub(1)).filter(|&k| o.flip[k]) {
+        let saved = (st[k], st[k + 1]);
+        st[k].rotate_deg = normalize_deg(st[k].rotate_deg + 180.0);
+        st[k].bend_deg = -st[k].bend_deg;
+        st[k].commanded_bend_deg = -st[k].commanded_bend_deg;
+        st[k + 1].rotate_deg = normalize_deg(st[k + 1].rotate_deg + 180.0);
+        let out = lim
+            .rotate_range_deg
+            .is_some_and(|(lo, hi)| first_out_of_range(st, lo, hi).is_some());
+        if out {
+            (st[k], st[k + 1]) = saved;
+        } else {
+            flipped += 1;
+        }
+    }
+    if flipped == 0 {
+        return o.hits;
+    }
+    warnings.push(format!(
+        "{flipped} bend(s) use the other roll/bend pair (roll + 180°, bend negated) so the formed \
+         wire swings clear of the machine body"
+    ));
+    check.hits(st)
 }
 
 /// The target polyline in mm, exact repeats dropped, and how far it was moved. A machine
@@ -334,19 +376,36 @@ fn fit_warnings(
     }
 }
 
-/// Joints: nodes on this piece that other paths (or this one again) also visit.
+/// Joints: nodes on this piece that other paths (or this one again) also visit, and the cuts
+/// that end it (at a node: that node's joint, marked as the cut).
 fn joints(ctx: &Ctx, piece: &Piece) -> Vec<Joint> {
     let s = arclength(&piece.points);
-    piece
+    let cut_at = |i: usize| piece.cuts.iter().find(|c| c.1 == i).map(|c| c.0);
+    let mut out: Vec<Joint> = piece
         .nodes
         .iter()
-        .filter(|(id, _)| ctx.node_count.get(id).copied().unwrap_or(0) >= 2)
+        .filter(|&&(id, i)| {
+            ctx.node_count.get(&id).copied().unwrap_or(0) >= 2 || cut_at(i).is_some()
+        })
         .map(|&(node, i)| Joint {
             node,
             s_mm: round_to(s[i], 4),
             point_mm: arr4(&piece.points[i]),
+            cut: cut_at(i),
         })
-        .collect()
+        .collect();
+    for &(cut, i) in &piece.cuts {
+        if !piece.nodes.iter().any(|n| n.1 == i) {
+            out.push(Joint {
+                node: Joint::CUT_NODE_BASE + cut,
+                s_mm: round_to(s[i], 4),
+                point_mm: arr4(&piece.points[i]),
+                cut: Some(cut),
+            });
+        }
+    }
+    out.sort_by(|a, b| a.s_mm.total_cmp(&b.s_mm).then(a.node.cmp(&b.node)));
+    out
 }
 
 /// The wire's plan at the stored precision: 4 decimals for mm, 3 for degrees, 6 for the unit
@@ -385,6 +444,7 @@ fn wire_plan(
         warnings,
         steps: steps_out,
         joints: joints(ctx, piece),
+        by_hand: Vec::new(),
     }
 }
 

@@ -4,6 +4,7 @@ use super::*;
 use crate::bend::discretize::{discretize, Params};
 use crate::bend::frame::{arc_length, form, setback};
 use crate::bend::limits::Springback;
+use crate::bend::plan::Joint;
 use crate::geom::Vec3;
 use crate::paths::{PathNode, WirePath};
 use rand::{Rng, SeedableRng};
@@ -24,6 +25,14 @@ fn limits(r: f64) -> MachineLimits {
         tail_mm: 10.0,
         springback: Springback::Linear { a: 1.06, b: 2.0 },
         body: crate::bend::body::Body::behind_die_face(15.0),
+    }
+}
+
+/// The limits without a machine body (tests of other things than the body).
+fn no_body(r: f64) -> MachineLimits {
+    MachineLimits {
+        body: crate::bend::body::Body::default(),
+        ..limits(r)
     }
 }
 
@@ -152,13 +161,49 @@ fn a_hook_is_fed_short_end_first_to_clear_the_body() {
         [60.0, 0.0, 0.0],
         [60.0 + 60.0 * a.cos(), 60.0 * a.sin(), 0.0],
     ];
-    let p = plan(&set(vec![path(&long)]), &opts(60.0), &tight).unwrap();
+    let by_hand = PlanOptions {
+        cuts: false,
+        allow_collisions: true,
+        ..opts(60.0)
+    };
+    let p = plan(&set(vec![path(&long)]), &by_hand, &tight).unwrap();
     assert!(
         p.wires[0].warnings.iter().any(|m| m
             .starts_with("1 bend(s) swing the formed wire into the machine body (first at step 1")),
         "{:?}",
         p.wires[0].warnings
     );
+    assert_eq!(p.wires[0].by_hand, vec![1]);
+    // Without --allow-collisions that is an error naming the wire and step.
+    let e = plan(
+        &set(vec![path(&long)]),
+        &PlanOptions {
+            cuts: false,
+            ..opts(60.0)
+        },
+        &tight,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().starts_with("wire 1, step 1: the bend swings"),
+        "{e}"
+    );
+    // With cuts: two straight pieces meeting at the corner, a cut joint of both.
+    let p = plan(&set(vec![path(&long)]), &opts(60.0), &tight).unwrap();
+    assert_eq!(p.wires.len(), 2);
+    for w in &p.wires {
+        assert_eq!(w.bend_count(), 0);
+        assert!(
+            (w.developed_length_mm - 60.0).abs() < 1e-6,
+            "{}",
+            w.developed_length_mm
+        );
+        assert_eq!(
+            w.joints.iter().filter_map(|j| j.cut).collect::<Vec<_>>(),
+            vec![1]
+        );
+        assert_eq!(w.joints[0].node, Joint::CUT_NODE_BASE + 1);
+    }
 }
 
 #[test]
@@ -204,7 +249,7 @@ fn square_closes_on_itself() {
         [0.0, 0.0, 0.0],
     ];
     for r in [0.0, 2.8] {
-        let p = plan(&set(vec![path(&sq)]), &opts(30.0), &limits(r)).unwrap();
+        let p = plan(&set(vec![path(&sq)]), &opts(30.0), &no_body(r)).unwrap();
         let st = &p.wires[0].steps;
         assert_eq!(st.len(), 4);
         let f = form(st, r, 8);
@@ -235,7 +280,7 @@ fn helix_has_constant_roll_between_equal_bends() {
         ..PlanOptions::default()
     };
     // size: the z extent 20π is the largest side, so mm_per_unit = 1.
-    let p = plan(&set(vec![path(&pts)]), &o, &limits(2.8)).unwrap();
+    let p = plan(&set(vec![path(&pts)]), &o, &no_body(2.8)).unwrap();
     let w = &p.wires[0];
     assert_eq!(w.mm_per_unit, 1.0);
     let st = &w.steps;
@@ -472,7 +517,7 @@ fn roll_range_is_kept_or_reported() {
             [20.0 * t.cos(), 20.0 * t.sin(), 4.0 * t]
         })
         .collect();
-    let mut lim = limits(2.8);
+    let mut lim = no_body(2.8);
     lim.rotate_range_deg = Some((-90.0, 90.0));
     let p = plan(&set(vec![path(&pts)]), &opts(125.7), &lim).unwrap();
     let w = &p.wires[0];

@@ -270,7 +270,9 @@ pub fn emit(
     for l in &profile.dialect.header {
         w.push(l.clone())?;
     }
-    // 3. The steps: feed, roll, bend (pin out and back).
+    // 3. The steps: feed, roll, bend (pin out and back); a bend that swings the formed wire
+    // into the machine body is preceded by the profile's pause and what to do by hand.
+    let by_hand = hand_bends(wire, profile);
     let mut bend_no = 0;
     for (i, s) in wire.steps.iter().enumerate() {
         let step = i + 1;
@@ -278,6 +280,9 @@ pub fn emit(
         w.check_step(s, step)?;
         if s.bend_deg != 0.0 || s.commanded_bend_deg != 0.0 {
             bend_no += 1;
+        }
+        if let Some(depth) = by_hand.get(&i) {
+            w.hand_pause(bend_no, *depth)?;
         }
         w.mark(s, step, wire.steps.len(), bend_no, bends)?;
         w.feed(s.feed_mm)?;
@@ -293,7 +298,39 @@ pub fn emit(
     })
 }
 
+/// The steps (0-based) whose bend swings the formed wire into the profile's machine body,
+/// with how deep (mm): the body check of the profile, and the steps the plan marks (`by_hand`).
+fn hand_bends(wire: &WirePlan, profile: &Profile) -> std::collections::BTreeMap<usize, f64> {
+    let mut out: std::collections::BTreeMap<usize, f64> = crate::bend::clearance::body_hits(
+        &wire.steps,
+        profile.bending.die_radius_mm,
+        &profile.body(),
+        profile.wire.diameter_mm,
+    )
+    .into_iter()
+    .map(|h| (h.step, h.depth_mm))
+    .collect();
+    for &k in &wire.by_hand {
+        out.entry(k.saturating_sub(1)).or_insert(0.0);
+    }
+    out
+}
+
 impl Writer<'_> {
+    /// Before a bend that swings the formed wire into the machine body: a comment saying what
+    /// to do by hand, and the profile's pause (the one used for the cut).
+    fn hand_pause(&mut self, bend_no: usize, depth_mm: f64) -> Result<(), EmitError> {
+        self.comment(&format!(
+            "BY HAND: bend {bend_no} swings the formed wire {} mm into the machine",
+            format_number(depth_mm, 1)
+        ))?;
+        self.comment("hold the formed wire clear while it bends, then resume")?;
+        for l in &self.profile.dialect.pause {
+            self.push(l.clone())?;
+        }
+        Ok(())
+    }
+
     /// The comment block: wire N of M, profile and wire, cut and developed length, number of
     /// bends and steps, die radius, how much wire to leave in the grip.
     fn comment_block(
@@ -520,6 +557,7 @@ mod tests {
             warnings: vec![],
             steps,
             joints: vec![],
+            by_hand: vec![],
         }
     }
 

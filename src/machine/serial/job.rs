@@ -107,8 +107,10 @@ pub struct DryRunProgram {
     pub developed_length_mm: f64,
     /// Limit violations.
     pub violations: usize,
-    /// Bends that swing the wire into the machine body.
+    /// Collisions of the formed wire (with the machine body or itself).
     pub collisions: usize,
+    /// Bends that swing the formed wire into the machine body.
+    pub body_collisions: usize,
 }
 
 impl StreamJob {
@@ -190,6 +192,11 @@ impl StreamJob {
                 developed_length_mm: r.developed_length_mm,
                 violations: r.violations.len(),
                 collisions: r.collisions.len(),
+                body_collisions: r
+                    .collisions
+                    .iter()
+                    .filter(|c| c.kind == "machine_body")
+                    .count(),
             });
             if let Some(v) = r.violations.first() {
                 return Err(JobError::Violation {

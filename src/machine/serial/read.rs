@@ -227,6 +227,7 @@ mod tests {
                 )
                 .collect(),
             joints: vec![],
+            by_hand: vec![],
         }
     }
 

@@ -52,5 +52,6 @@ pub(super) fn plan_of(steps: Vec<Step>, target: Vec<[f64; 3]>, developed: f64) -
         warnings: vec![],
         steps,
         joints: vec![],
+        by_hand: vec![],
     }
 }
