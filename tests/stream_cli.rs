@@ -11,6 +11,8 @@ use std::sync::mpsc;
 use std::thread;
 use std::time::Duration;
 use wireart::machine::serial::device::{Device, DeviceOptions, SessionEnd};
+use wireart::machine::serial::host::is_motion;
+use wireart::machine::serial::journal;
 use wireart::machine::serial::pty::Pty;
 use wireart::machine::serial::{read_program, wire_text, Protocol, Recorder};
 use wireart::machine::Profile;
@@ -31,6 +33,25 @@ fn grbl_program(steps: usize) -> String {
     }
     s += "(park)\n(cut the wire at the die, leave 10.0 mm tail, then resume)\nM0\nM2\n";
     s
+}
+
+/// What the machine made: the executed lines without the host's syncs.
+fn made(device: &Device<Recorder>) -> Vec<String> {
+    let lines = &device.executor().lines;
+    lines.iter().filter(|l| *l != "G4 P0").cloned().collect()
+}
+
+/// The lines the host sends, by command: each command line and, after a motion, its sync.
+fn sent(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for c in commands(text) {
+        let m = is_motion(&c);
+        out.push(c);
+        if m {
+            out.push("G4 P0".into());
+        }
+    }
+    out
 }
 
 fn commands(text: &str) -> Vec<String> {
@@ -112,11 +133,17 @@ fn streams_a_program_to_the_simulated_grbl_device() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert_eq!(end, SessionEnd::HostClosed);
-    assert_eq!(device.executor().lines, commands(&text));
-    // Every line is in the journal, flushed.
-    let j = std::fs::read_to_string(&journal).unwrap();
-    assert_eq!(j.lines().count(), 1 + text.lines().count());
-    // A second run without --force refuses to overwrite the journal.
+    assert_eq!(made(&device), commands(&text));
+    assert_eq!(
+        device.executor().lines,
+        sent(&text),
+        "a sync after each motion"
+    );
+    // Every line is in the journal, flushed, and the job is marked complete.
+    let j = journal::load(&journal).unwrap();
+    assert_eq!(j.frontier, text.lines().count());
+    assert!(j.complete && j.doubt.is_none());
+    // So a second run may replace it without --force.
     let out = bin()
         .args(["stream"])
         .arg(&prog)
@@ -124,7 +151,11 @@ fn streams_a_program_to_the_simulated_grbl_device() {
         .arg(&journal)
         .output()
         .unwrap();
-    assert!(!out.status.success());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -134,9 +165,16 @@ fn an_error_reply_exits_with_the_check_code_naming_the_line() {
     let prog = dir.path().join("wire-01.gcode");
     std::fs::write(&prog, &text).unwrap();
     let mut d = quick();
-    // The 12th command: header is 3, bend 1 is 4, bend 2 is 4 → the 1st move of bend 3... index 12
-    // is bend 3's second line.
-    d.faults.error_at = Some(12);
+    // The 12th command line, counted with the syncs the host adds after each motion.
+    let lines = sent(&text);
+    let nth = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| *l != "G4 P0")
+        .nth(11)
+        .unwrap()
+        .0;
+    d.faults.error_at = Some(nth + 1);
     let (port, dev) = serve(Device::new(Recorder::default(), d));
     let out = stream(&prog, &port, &dir.path().join("j"), &[]);
     let _ = done(dev);
@@ -166,10 +204,11 @@ fn a_disconnect_is_resumed_from_the_journal() {
     let p = read_program(&text, &Profile::load("grbl").unwrap(), 1, 1).unwrap();
     // Cut the link after the last line of bend 6 ran.
     let end6 = p.lines.iter().rposition(|l| l.step == Some(6)).unwrap();
-    let n = p.lines[..=end6]
+    let upto: String = p.lines[..=end6]
         .iter()
-        .filter(|l| !wire_text(&l.text, Protocol::Grbl).is_empty())
-        .count();
+        .map(|l| l.text.clone() + "\n")
+        .collect();
+    let n = sent(&upto).len();
     let mut d = quick();
     d.faults.disconnect_after = Some(n);
     let (port, dev) = serve(Device::new(Recorder::default(), d));
@@ -184,28 +223,51 @@ fn a_disconnect_is_resumed_from_the_journal() {
     );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("serial link lost") && err.contains("last acknowledged"),
+        err.contains("serial link lost") && err.contains("last executed"),
         "{err}"
     );
     assert!(err.contains("--resume"), "{err}");
 
-    // The same machine on a new link (it was power-cycled; its wire stays).
+    // The same machine on a new link (it was power-cycled; its wire stays). The host had sent
+    // the feed of bend 7 when the link went, and this device reports no position (always 0):
+    // the resume says so, sends nothing and prints a command for each answer.
+    let resume = |port: &str, extra: &[&str]| {
+        bin()
+            .arg("stream")
+            .args(["--resume"])
+            .arg(&journal)
+            .args([
+                "--port",
+                port,
+                "--profile",
+                "grbl",
+                "--yes",
+                "--timeout",
+                "20",
+            ])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
     let (port, dev) = serve(device);
-    let out = bin()
-        .arg("stream")
-        .args(["--resume"])
-        .arg(&journal)
-        .args([
-            "--port",
-            &port,
-            "--profile",
-            "grbl",
-            "--yes",
-            "--timeout",
-            "20",
-        ])
-        .output()
+    let out = resume(&port, &[]);
+    let (device, _) = done(dev);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(5), "{err}");
+    assert!(
+        err.contains("did not run at all") && err.contains("bend 7 of 10"),
+        "{err}"
+    );
+    // This device stopped at the fault: the feed did not run. The printed command says where.
+    let feed7 = p
+        .lines
+        .iter()
+        .position(|l| l.step == Some(7) && is_motion(&l.text))
         .unwrap();
+    let at = format!("--resume-at 1:{}", feed7 + 1);
+    assert!(err.contains(&at), "{err}");
+    let (port, dev) = serve(device);
+    let out = resume(&port, &["--resume-at", &format!("1:{}", feed7 + 1)]);
     let (device, _) = done(dev);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
@@ -224,7 +286,7 @@ fn a_disconnect_is_resumed_from_the_journal() {
     );
     want.extend(header.iter().map(|s| s.to_string()));
     want.extend(all[want.len() - header.len()..].iter().cloned());
-    assert_eq!(device.executor().lines, want);
+    assert_eq!(made(&device), want);
 }
 
 #[test]

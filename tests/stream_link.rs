@@ -69,6 +69,18 @@ fn program(protocol: Protocol, steps: usize) -> Program {
     }
 }
 
+/// What the machine made: the executed lines without the host's own (the syncs after each
+/// motion and the position query at connect).
+fn made(device: &Device<Recorder>) -> Vec<String> {
+    device
+        .executor()
+        .lines
+        .iter()
+        .filter(|l| !matches!(l.as_str(), "G4 P0" | "M400" | "M114"))
+        .cloned()
+        .collect()
+}
+
 /// Commands as the device must execute them: the wire text of every non-empty line.
 fn commands(p: &Program, protocol: Protocol) -> Vec<String> {
     p.lines
@@ -97,10 +109,16 @@ impl Op {
 }
 
 impl Operator for Op {
-    fn acked(&mut self, idx: usize, item: &Item) -> Result<(), SerialError> {
+    fn done(&mut self, idx: usize, item: &Item) -> Result<(), SerialError> {
         self.acked.push(idx);
         if let Some(j) = &mut self.journal {
-            j.ack(idx, item)?;
+            j.done(idx, item)?;
+        }
+        Ok(())
+    }
+    fn sent(&mut self, idx: usize, _item: &Item) -> Result<(), SerialError> {
+        if let Some(j) = &mut self.journal {
+            j.sent(idx)?;
         }
         Ok(())
     }
@@ -110,9 +128,6 @@ impl Operator for Op {
     }
     fn load_wire(&mut self, _item: &Item) -> bool {
         true
-    }
-    fn stop_requested(&self) -> bool {
-        false
     }
     fn log(&mut self, dir: char, line: &str) {
         self.log.push(format!("{dir} {line}"));
@@ -184,7 +199,7 @@ fn every_protocol_delivers_the_program_exactly() {
         let sum = r.unwrap_or_else(|e| panic!("{protocol}: {e}"));
         assert_eq!(end, SessionEnd::HostClosed);
         assert_eq!(
-            device.executor().lines,
+            made(&device),
             commands(&prog, protocol),
             "{protocol}: executed lines differ"
         );
@@ -207,11 +222,14 @@ fn every_protocol_delivers_the_program_exactly() {
 fn grbl_character_counting_fills_but_never_overflows_the_buffer() {
     let prog = program(Protocol::Grbl, 40);
     let mut d = DeviceOptions::new(Protocol::Grbl);
-    // Slow processing so the host always has the window full.
+    // Slow processing so the host always has the window full; without the sync after each
+    // motion (with it, one motion and its sync are all GRBL holds).
     d.process = Duration::from_millis(2);
-    let (r, device, _, op) = run(Protocol::Grbl, &prog, d, &host_opts(Protocol::Grbl));
+    let mut h = host_opts(Protocol::Grbl);
+    h.sync = false;
+    let (r, device, _, op) = run(Protocol::Grbl, &prog, d, &h);
     r.unwrap();
-    assert_eq!(device.executor().lines, commands(&prog, Protocol::Grbl));
+    assert_eq!(made(&device), commands(&prog, Protocol::Grbl));
     assert_eq!(device.stats.overflowed, 0);
     // Several lines were in GRBL's buffer at once, and never more than the 127-byte window.
     assert!(device.stats.rx_peak > 40, "peak {}", device.stats.rx_peak);
@@ -231,7 +249,7 @@ fn grbl_send_and_wait_keeps_one_line_in_the_buffer() {
     h.flow = Flow::SendAndWait;
     let (r, device, _, _) = run(Protocol::Grbl, &prog, d, &h);
     r.unwrap();
-    assert_eq!(device.executor().lines, commands(&prog, Protocol::Grbl));
+    assert_eq!(made(&device), commands(&prog, Protocol::Grbl));
     assert!(device.stats.rx_peak <= 20, "peak {}", device.stats.rx_peak);
 }
 
@@ -241,13 +259,15 @@ fn grbl_alarm_lock_needs_unlock() {
     let mut d = DeviceOptions::new(Protocol::Grbl);
     d.boot_alarm = true;
     let (r, device, _, _) = run(Protocol::Grbl, &prog, d.clone(), &host_opts(Protocol::Grbl));
-    assert!(matches!(r, Err(SerialError::Machine { ref reply, .. }) if reply.contains("--unlock")));
+    assert!(
+        matches!(r, Err(SerialError::Reset { ref what, alarm: true, .. }) if what.contains("--unlock"))
+    );
     assert!(device.executor().lines.is_empty());
     let mut h = host_opts(Protocol::Grbl);
     h.unlock = true;
     let (r, device, _, _) = run(Protocol::Grbl, &prog, d, &h);
     r.unwrap();
-    assert_eq!(device.executor().lines, commands(&prog, Protocol::Grbl));
+    assert_eq!(made(&device), commands(&prog, Protocol::Grbl));
 }
 
 #[test]
@@ -267,8 +287,13 @@ fn marlin_with_corruption_and_dropped_acks_still_delivers_exactly() {
     // The dropped ack is only noticed by silence: keep this wait short but safe.
     h.reply_timeout = Duration::from_millis(1500);
     let (r, device, _, op) = run(Protocol::Marlin, &prog, d, &h);
-    let sum = r.unwrap();
-    assert_eq!(device.executor().lines, commands(&prog, Protocol::Marlin));
+    let sum = r.unwrap_or_else(|e| {
+        panic!(
+            "{e}\n{}",
+            device.stats.log[device.stats.log.len() - 30..].join("\n")
+        )
+    });
+    assert_eq!(made(&device), commands(&prog, Protocol::Marlin));
     assert!(device.stats.corrupted > 0, "some bytes were corrupted");
     assert!(device.stats.resends > 0, "the device asked for resends");
     assert_eq!(device.stats.dropped_acks, 1);
@@ -297,7 +322,7 @@ fn marlin_busy_keepalives_extend_the_timeout() {
     h.probes = 0;
     let (r, device, _, op) = run(Protocol::Marlin, &prog, d, &h);
     r.unwrap();
-    assert_eq!(device.executor().lines, commands(&prog, Protocol::Marlin));
+    assert_eq!(made(&device), commands(&prog, Protocol::Marlin));
     assert!(op.log.iter().any(|l| l == "< echo:busy: processing"));
 }
 
@@ -306,14 +331,30 @@ fn an_error_reply_stops_at_that_line() {
     for protocol in [Protocol::Grbl, Protocol::Marlin, Protocol::Ack] {
         let prog = program(protocol, 8);
         let items = host::job_items(&[("test.gcode".to_string(), prog.clone())], protocol).unwrap();
-        let cmds: Vec<usize> = (0..items.len())
-            .filter(|&i| !items[i].cmd.is_empty())
-            .collect();
-        // The 9th command line sent is answered with an error.
-        let bad = cmds[8];
+        // The lines the host sends, by item: Marlin's position query, then each command line
+        // and, after a motion, its sync.
+        let mut sent: Vec<Option<usize>> = Vec::new();
+        if protocol == Protocol::Marlin {
+            sent.push(None);
+        }
+        for (i, it) in items
+            .iter()
+            .enumerate()
+            .filter(|(_, it)| !it.cmd.is_empty())
+        {
+            sent.push(Some(i));
+            if it.motion && protocol != Protocol::Ack {
+                sent.push(Some(i));
+            }
+        }
+        // The first program line from the 9th line sent on is answered with an error.
+        let k = (8..sent.len())
+            .find(|&k| sent[k].is_some() && sent[k - 1] != sent[k])
+            .unwrap();
+        let bad = sent[k].unwrap();
         let mut d = DeviceOptions::new(protocol);
         d.process = Duration::ZERO;
-        d.faults.error_at = Some(9);
+        d.faults.error_at = Some(k + 1);
         let (r, device, _, op) = run(protocol, &prog, d, &host_opts(protocol));
         match r {
             Err(SerialError::Machine { at, reply }) => {
@@ -326,17 +367,57 @@ fn an_error_reply_stops_at_that_line() {
             }
             other => panic!("{protocol}: expected a machine error, got {other:?}"),
         }
-        assert!(!op.acked.contains(&bad));
-        // Nothing after the bad line ran except what was already in GRBL's buffer, and the
-        // acknowledged lines are exactly the executed ones.
-        assert_eq!(device.executor().lines.len(), device.stats.executed);
-        let acked_cmds = op
+        assert!(!op.acked.contains(&bad), "{protocol}: {bad} {:?}", op.acked);
+        // Nothing after the bad line ran (the motion before it was synced), and the lines
+        // recorded done are exactly the executed ones.
+        let done_cmds = op
             .acked
             .iter()
             .filter(|&&i| !items[i].cmd.is_empty())
             .count();
-        assert_eq!(acked_cmds, device.stats.executed, "{protocol}");
+        assert_eq!(done_cmds, made(&device).len(), "{protocol}");
     }
+}
+
+/// The `ok`s a device sends up to and including item `last`: one per command line, one more
+/// per motion (its sync), and on Marlin one for the `M114` at connect.
+fn oks_through(items: &[Item], last: usize, protocol: Protocol) -> usize {
+    let lines = (0..=last).filter(|&i| !items[i].cmd.is_empty()).count();
+    let motions = (0..=last).filter(|&i| items[i].motion).count();
+    lines + motions + usize::from(protocol == Protocol::Marlin)
+}
+
+/// Session 1 of a job cut off after `oks` replies, journaled to `jpath`; returns the device.
+fn cut_off(
+    protocol: Protocol,
+    items: &[Item],
+    prog: &Program,
+    oks: usize,
+    jpath: &std::path::Path,
+) -> Device<Recorder> {
+    let header = Header {
+        wireart_journal: journal::VERSION,
+        protocol: protocol.to_string(),
+        profile: protocol.to_string(),
+        programs: vec![ProgramRef::of("test.gcode", &prog.to_text())],
+    };
+    let mut d = DeviceOptions::new(protocol);
+    d.process = Duration::ZERO;
+    d.faults.disconnect_after = Some(oks);
+    let mut pty = Pty::open().unwrap();
+    let mut slave = pty.slave.take().unwrap();
+    let t = spawn_device(Device::new(Recorder::default(), d), pty);
+    let mut op = Op::new(Some(Journal::create(jpath, &header, true).unwrap()));
+    let order: Vec<usize> = (0..items.len()).collect();
+    let r = host::stream(&mut slave, items, &order, &host_opts(protocol), &mut op);
+    assert!(
+        matches!(r, Err(SerialError::Disconnected { .. })),
+        "{protocol}: {r:?}"
+    );
+    drop(slave);
+    let (device, end) = finish(t);
+    assert_eq!(end, SessionEnd::Disconnected);
+    device
 }
 
 #[test]
@@ -344,57 +425,37 @@ fn disconnect_then_resume_finishes_the_job() {
     for protocol in [Protocol::Grbl, Protocol::Marlin] {
         let prog = program(protocol, 10);
         let items = host::job_items(&[("test.gcode".to_string(), prog.clone())], protocol).unwrap();
-        // Drop the link right after the last line of bend 4 ran.
+        // Drop the link right after the last motion of bend 4 was made and synced.
         let end4 = (0..items.len())
             .filter(|&i| items[i].step == Some(4))
             .max()
             .unwrap();
-        let n_cmds = (0..=end4).filter(|&i| !items[i].cmd.is_empty()).count();
         let dir = tempfile::tempdir().unwrap();
         let jpath = dir.path().join("job.journal");
-        let header = Header {
-            wireart_journal: 1,
-            protocol: protocol.to_string(),
-            profile: protocol.to_string(),
-            programs: vec![ProgramRef::of("test.gcode", &prog.to_text())],
-        };
-        let mut d = DeviceOptions::new(protocol);
-        d.process = Duration::ZERO;
-        d.faults.disconnect_after = Some(n_cmds);
-        let device = Device::new(Recorder::default(), d);
-
-        // Session 1: cut off.
-        let mut pty = Pty::open().unwrap();
-        let mut slave = pty.slave.take().unwrap();
-        let t = spawn_device(device, pty);
-        let mut op = Op::new(Some(Journal::create(&jpath, &header, false).unwrap()));
-        let order: Vec<usize> = (0..items.len()).collect();
-        let r = host::stream(&mut slave, &items, &order, &host_opts(protocol), &mut op);
-        assert!(
-            matches!(r, Err(SerialError::Disconnected { .. })),
-            "{protocol}: {r:?}"
+        let device = cut_off(
+            protocol,
+            &items,
+            &prog,
+            oks_through(&items, end4, protocol),
+            &jpath,
         );
-        drop(slave);
-        let (device, end) = finish(t);
-        assert_eq!(end, SessionEnd::Disconnected);
 
-        // Session 2: resume from the journal, on a new link, same machine.
+        // The host had sent the feed of bend 5 when the link went: the journal holds it in
+        // doubt. (This device stopped at the fault; the operator says so, as `--resume-at` does.)
         let loaded = journal::load(&jpath).unwrap();
-        assert_eq!(loaded.acked, op.acked);
-        let plan = journal::resume_plan(&items, &loaded.acked);
-        assert_eq!(plan.start, end4 + 1, "{protocol}: resumes at bend 5");
-        // Should the link lose the `ok` of a line of bend 4 that ran, it is reported as not
-        // acknowledged and not sent again.
-        assert!(
-            plan.skipped.iter().all(|&i| items[i].step == Some(4)),
-            "{protocol}: {:?}",
-            plan.skipped
+        let feed5 = (end4 + 1..items.len()).find(|&i| items[i].motion).unwrap();
+        assert_eq!(
+            (loaded.frontier, loaded.doubt),
+            (feed5, Some(feed5)),
+            "{protocol}"
         );
+        // Session 2: resume from the journal, on a new link, same machine.
+        let plan = journal::resume_plan(&items, feed5, None);
         let mut pty = Pty::open().unwrap();
         let mut slave = pty.slave.take().unwrap();
         let t = spawn_device(device, pty);
         let mut j = Journal::append(&jpath).unwrap();
-        j.resume(plan.start).unwrap();
+        j.resume(plan.start, true).unwrap();
         let mut op2 = Op::new(Some(j));
         host::stream(
             &mut slave,
@@ -410,28 +471,70 @@ fn disconnect_then_resume_finishes_the_job() {
         // The machine ran every step once, with the set-up lines once more before bend 5.
         let mut expected: Vec<String> = Vec::new();
         for it in &items[..=end4] {
-            if !it.cmd.is_empty() {
-                expected.push(it.cmd.clone());
-            }
+            expected.push(it.cmd.clone());
         }
         for &i in &plan.order {
             expected.push(items[i].cmd.clone());
         }
         let expected: Vec<String> = expected.into_iter().filter(|c| !c.is_empty()).collect();
-        assert_eq!(device.executor().lines, expected, "{protocol}");
-        let steps_run: Vec<&String> = device
-            .executor()
-            .lines
+        assert_eq!(made(&device), expected, "{protocol}");
+        let moves = made(&device).iter().filter(|l| l.starts_with("G1")).count();
+        assert_eq!(moves, 10 * 4, "{protocol}: each step's four moves once");
+        assert_eq!(journal::load(&jpath).unwrap().frontier, items.len());
+    }
+}
+
+#[test]
+fn a_motion_whose_sync_was_lost_is_not_guessed() {
+    for protocol in [Protocol::Grbl, Protocol::Marlin] {
+        let prog = program(protocol, 6);
+        let items = host::job_items(&[("test.gcode".to_string(), prog.clone())], protocol).unwrap();
+        // The link goes after the roll of bend 3 was queued, before its sync answered.
+        let roll3 = (0..items.len())
+            .filter(|&i| items[i].step == Some(3) && items[i].motion)
+            .nth(1)
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let jpath = dir.path().join("job.journal");
+        let oks = oks_through(&items, roll3, protocol) - 1;
+        let device = cut_off(protocol, &items, &prog, oks, &jpath);
+        let loaded = journal::load(&jpath).unwrap();
+        assert_eq!(
+            (loaded.frontier, loaded.doubt),
+            (roll3, Some(roll3)),
+            "{protocol}"
+        );
+        // These items carry no positions: nothing can settle the doubt, so the resume stops
+        // before sending anything and names the motion.
+        let plan = journal::resume_plan(&items, loaded.frontier, loaded.doubt);
+        let mut h = host_opts(protocol);
+        h.resume = Some(host::Resume {
+            axes: [0.0; 3],
+            offset: None,
+            doubt: plan.doubt,
+        });
+        let mut pty = Pty::open().unwrap();
+        let mut slave = pty.slave.take().unwrap();
+        let t = spawn_device(device, pty);
+        let mut op = Op::new(None);
+        let r = host::stream(&mut slave, &items, &plan.order, &h, &mut op);
+        assert!(
+            matches!(r, Err(SerialError::Unknown { item, .. }) if item == roll3),
+            "{protocol}: {r:?}"
+        );
+        assert!(op.acked.is_empty());
+        drop(slave);
+        let (device, _) = finish(t);
+        let want: Vec<String> = items[..=roll3]
             .iter()
-            .filter(|l| l.starts_with("G1"))
+            .map(|i| i.cmd.clone())
+            .filter(|c| !c.is_empty())
             .collect();
         assert_eq!(
-            steps_run.len(),
-            10 * 4,
-            "{protocol}: each step's four moves once"
+            made(&device),
+            want,
+            "{protocol}: nothing sent after the doubt"
         );
-        let done = journal::load(&jpath).unwrap();
-        assert_eq!(done.last(), Some(items.len() - 1));
     }
 }
 
@@ -456,8 +559,8 @@ fn several_programs_stream_in_order_with_a_wire_change() {
     let t = spawn_device(Device::new(Recorder::default(), d), pty);
     struct Loads(Op, Vec<usize>);
     impl Operator for Loads {
-        fn acked(&mut self, idx: usize, item: &Item) -> Result<(), SerialError> {
-            self.0.acked(idx, item)
+        fn done(&mut self, idx: usize, item: &Item) -> Result<(), SerialError> {
+            self.0.done(idx, item)
         }
         fn pause(&mut self, item: &Item) -> bool {
             self.0.pause(item)
@@ -467,9 +570,6 @@ fn several_programs_stream_in_order_with_a_wire_change() {
             assert!((0..items_len_a()).all(|i| self.0.acked.contains(&i)));
             self.1.push(item.prog);
             true
-        }
-        fn stop_requested(&self) -> bool {
-            false
         }
     }
     fn items_len_a() -> usize {
@@ -483,7 +583,7 @@ fn several_programs_stream_in_order_with_a_wire_change() {
     assert_eq!(op.1, vec![1]);
     let mut want = commands(&a, protocol);
     want.extend(commands(&b, protocol));
-    assert_eq!(device.executor().lines, want);
+    assert_eq!(made(&device), want);
     assert_eq!(op.0.pauses, 2);
 }
 

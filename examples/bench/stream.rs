@@ -56,7 +56,7 @@ fn program(bends: usize) -> Program {
 
 struct Quiet;
 impl Operator for Quiet {
-    fn acked(&mut self, _: usize, _: &Item) -> Result<(), SerialError> {
+    fn done(&mut self, _: usize, _: &Item) -> Result<(), SerialError> {
         Ok(())
     }
     fn pause(&mut self, _: &Item) -> bool {
@@ -64,9 +64,6 @@ impl Operator for Quiet {
     }
     fn load_wire(&mut self, _: &Item) -> bool {
         true
-    }
-    fn stop_requested(&self) -> bool {
-        false
     }
 }
 

@@ -243,7 +243,7 @@ mod table {
     impl Classify for JobError {
         fn exit(&self) -> Exit {
             match self {
-                JobError::NoPrograms => Exit::Usage,
+                JobError::NoPrograms | JobError::ResumeAt { .. } => Exit::Usage,
                 JobError::Read { .. }
                 | JobError::JournalRead(_)
                 | JobError::Program(_)

@@ -11,9 +11,11 @@ mod generate;
 mod generate_edges;
 mod generate_patches;
 mod info;
+mod keys;
 mod make;
 mod paths;
 mod plan;
+mod ports;
 mod preview;
 mod profiles;
 pub mod progress;
@@ -62,6 +64,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Stream programs to a bender over a serial port.
     Stream(stream::Args),
+    /// List the serial ports this computer has.
+    Ports(ports::Args),
     /// List the bundled machine profiles, or show one.
     Profiles(profiles::Args),
     /// Print SVG assembly sheets for a bend plan.
@@ -91,6 +95,7 @@ pub fn main() -> ExitCode {
         Command::Emit(a) => emit::run(a, ctx),
         Command::Simulate(a) => simulate::run(a, ctx),
         Command::Stream(a) => stream::run(a, ctx),
+        Command::Ports(a) => ports::run(a, ctx),
         Command::Profiles(a) => profiles::run(a, ctx),
         Command::Sheet(a) => sheet::run(a, ctx),
         Command::Preview(a) => preview::run(a, ctx),

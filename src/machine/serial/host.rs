@@ -5,8 +5,22 @@
 //! `ack/stream.rs`) and runs on the shared `Streamer` core kept here.
 //!
 //! An error reply stops the stream and names the line; a timeout or lost link names the last
-//! acknowledged line. Every acknowledgement is handed to the [`Operator`] (which writes the
-//! journal) as it arrives.
+//! executed line.
+//!
+//! What counts as done. `ok` from GRBL 1.1 or Marlin 2.x means "parsed and queued in the
+//! planner", not "made": GRBL's planner holds 15 blocks, Marlin's 16, and a reset or a pulled
+//! cable loses them. So every motion is followed by a sync the firmware answers only once its
+//! planner is empty (GRBL `G4 P0`: `mc_dwell` calls `protocol_buffer_synchronize()` before it
+//! dwells; Marlin `M400`: `planner.synchronize()`), and an item is handed to
+//! [`Operator::done`] (which journals it) only when the machine has executed it: a motion on
+//! its sync's `ok`, any other line on its own `ok` (every motion before it is done by then). At
+//! most one motion is in flight: the next one is sent only after the sync before it was
+//! answered, so after any fault at most one motion is in doubt, and [`Operator::sent`] journals
+//! it before its bytes go out. A resumed session settles that doubt from the machine's reported
+//! position ([`Resume`]); where the position cannot settle it, the stream stops and says so.
+//! Feed, roll and bend run one after another anyway (the planner stops between blocks on
+//! different axes), so the sync costs little: the benchmark's `stream` section measures it.
+//! The `ack` protocol's `ok` already means done.
 
 use super::grbl::reply as grbl;
 use super::marlin::reply as marlin;
@@ -18,7 +32,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// One program line of a job, as the host sends it.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Item {
     /// 0-based program index within the job.
     pub prog: usize,
@@ -38,6 +52,11 @@ pub struct Item {
     pub wire: (usize, usize),
     /// True for `M0`/`M1`.
     pub pause: bool,
+    /// True when the line moves an axis (a planner block the machine executes in time).
+    pub motion: bool,
+    /// The axis positions in program coordinates (feed mm, roll deg, pin deg) once this line has
+    /// run, when known (the job reads them with the profile's dialect).
+    pub axes: Option<[f64; 3]>,
 }
 
 impl Item {
@@ -122,6 +141,8 @@ pub fn job_items(
                 line: i + 1,
                 text: l.text.clone(),
                 pause: is_pause(&cmd),
+                motion: is_motion(&cmd),
+                axes: None,
                 cmd,
                 step: l.step,
                 steps,
@@ -130,6 +151,35 @@ pub fn job_items(
         }
     }
     Ok(items)
+}
+
+/// True when a command line moves an axis: a `G0`-`G3` word, or axis words with no other `G`
+/// or `M` word (GRBL's modal motion). `G4`, `G92` and `M` commands do not move. The job replaces
+/// this reading with the profile dialect's where it has one.
+pub fn is_motion(cmd: &str) -> bool {
+    let up = cmd.to_ascii_uppercase();
+    let b = up.as_bytes();
+    let (mut g_motion, mut other, mut axis) = (false, false, false);
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        let mut j = i + 1;
+        while j < b.len() && (b[j].is_ascii_digit() || matches!(b[j], b'.' | b'-' | b'+')) {
+            j += 1;
+        }
+        let num = std::str::from_utf8(&b[i + 1..j]).unwrap_or("");
+        match c {
+            b'G' => match num.parse::<f64>() {
+                Ok(n) if (0.0..=3.0).contains(&n) && n.fract() == 0.0 => g_motion = true,
+                _ => other = true,
+            },
+            b'M' => other = true,
+            b'X' | b'Y' | b'Z' | b'E' | b'A' | b'B' | b'C' if !num.is_empty() => axis = true,
+            _ => {}
+        }
+        i = j.max(i + 1);
+    }
+    (g_motion || !other) && axis
 }
 
 /// How GRBL lines are paced.
@@ -156,6 +206,38 @@ pub struct HostOptions {
     pub banner_timeout: Duration,
     /// Marlin: `M105` probes before giving up on a missing `ok`.
     pub probes: usize,
+    /// Follow every motion with the firmware's sync (GRBL `G4 P0`, Marlin `M400`) and count a
+    /// motion as done only on its answer (module docs). Off only to measure what the sync costs:
+    /// then `ok` ("queued") counts as done and a resume may skip motions.
+    pub sync: bool,
+    /// How often GRBL is asked for its state (`?`): about 5 times a second, as GRBL's
+    /// interface documentation recommends.
+    pub poll: Duration,
+    /// The firmware's letters of the feed, roll and pin axes, to read its position reports.
+    pub letters: [char; 3],
+    /// A resumed job: where the machine should be, and the motion in doubt.
+    pub resume: Option<Resume>,
+}
+
+/// What a resumed session must settle before it sends anything.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resume {
+    /// Program position (feed, roll, pin) after the last executed line.
+    pub axes: [f64; 3],
+    /// Firmware position minus program position, as the last session found it at its start.
+    pub offset: Option<[f64; 3]>,
+    /// The motion that was sent but whose execution was not confirmed: it may have run in full,
+    /// part way or not at all. It is the first item of the order.
+    pub doubt: Option<usize>,
+}
+
+/// The machine's state as the firmware reports it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MachineState {
+    /// `Idle`, `Run`, `Hold:0`, `Alarm`, ... (GRBL's words; the Marlin loop uses the same).
+    pub state: String,
+    /// Axis positions in firmware coordinates (feed, roll, pin), when reported or known.
+    pub axes: Option<[f64; 3]>,
 }
 
 impl HostOptions {
@@ -168,29 +250,76 @@ impl HostOptions {
             reply_timeout: Duration::from_secs(10),
             banner_timeout: Duration::from_secs(3),
             probes: 3,
+            sync: true,
+            poll: Duration::from_millis(200),
+            letters: ['X', 'Y', 'Z'],
+            resume: None,
         }
     }
 }
 
 /// The person at the machine, and what the caller does with progress.
 pub trait Operator {
-    /// Item `idx` was acknowledged (or needs no sending). Write the journal here.
-    fn acked(&mut self, idx: usize, item: &Item) -> Result<(), SerialError>;
+    /// Item `idx` was executed by the machine (or needs no sending). Write the journal here.
+    fn done(&mut self, idx: usize, item: &Item) -> Result<(), SerialError>;
+    /// Motion `idx` is about to be sent: from now until [`Operator::done`] the machine may
+    /// have made it. Journal it here, before its bytes go out.
+    fn sent(&mut self, _idx: usize, _item: &Item) -> Result<(), SerialError> {
+        Ok(())
+    }
+    /// At the start of a session the machine reported `firmware` (feed, roll, pin) while the
+    /// program stood at `program`: journal the offset between them.
+    fn origin(&mut self, _firmware: [f64; 3], _program: [f64; 3]) -> Result<(), SerialError> {
+        Ok(())
+    }
+    /// The machine's state, about 5 times a second on GRBL, at every change on Marlin.
+    fn status(&mut self, _state: &MachineState) {}
     /// The machine paused at `item` (`M0`); return true to resume, false to stop.
     fn pause(&mut self, item: &Item) -> bool;
     /// The next program starts at `item`: load its wire; return false to stop.
     fn load_wire(&mut self, item: &Item) -> bool;
-    /// Polled often: true when the user asked to stop (Ctrl-C).
-    fn stop_requested(&self) -> bool;
+    /// Polled often: what the operator asked for (a key, Ctrl-C), if anything.
+    fn request(&mut self) -> Option<Request> {
+        None
+    }
+    /// The machine is held at the operator's request (`abort`: the request was to abort): ask
+    /// whether to resume or to abort. An abort must be confirmed here; the host then soft-resets
+    /// GRBL (or, on Marlin, just stops sending).
+    fn held(&mut self, _abort: bool) -> Held {
+        Held::Abort
+    }
     /// A line was sent (`>`) or received (`<`).
     fn log(&mut self, _dir: char, _line: &str) {}
+}
+
+/// What the operator asks for while streaming.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Request {
+    /// Hold the machine (GRBL `!`; Marlin: send nothing more, so it stops after the motion in
+    /// flight) and ask.
+    Hold,
+    /// Go on after a hold (GRBL `~`).
+    Resume,
+    /// Hold, then end the stream once the operator confirms.
+    Abort,
+}
+
+/// The operator's answer while the machine is held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Held {
+    /// Go on.
+    Resume,
+    /// End the stream (confirmed).
+    Abort,
 }
 
 /// What a finished stream did.
 #[derive(Debug, Clone, Default)]
 pub struct Summary {
-    /// Items acknowledged in this session.
-    pub acked: usize,
+    /// Items executed in this session.
+    pub done: usize,
+    /// Syncs sent (GRBL `G4 P0`, Marlin `M400`).
+    pub syncs: usize,
     /// Lines written (retransmissions and probes included).
     pub lines_sent: usize,
     /// Bytes written.
@@ -208,6 +337,8 @@ pub struct Summary {
 pub(super) enum Tag {
     /// A job item, by index.
     Item(usize),
+    /// The sync after motion item `i`.
+    Sync(usize),
     /// A line the host adds (Marlin `M108`).
     Host,
     /// A link probe (Marlin `M105`).
@@ -224,7 +355,7 @@ pub(super) struct Link<'a> {
 }
 
 impl Link<'_> {
-    fn write(&mut self, bytes: &[u8], last: &str) -> Result<(), SerialError> {
+    pub(super) fn write(&mut self, bytes: &[u8], last: &str) -> Result<(), SerialError> {
         self.port
             .write_all(bytes)
             .and_then(|_| self.port.flush())
@@ -307,12 +438,12 @@ pub fn stream(
         },
         items,
         opts,
-        last_acked: None,
+        last_done: None,
         trailing,
     };
     for &i in &lead {
-        s.link.sum.acked += 1;
-        op.acked(i, &items[i])?;
+        s.link.sum.done += 1;
+        op.done(i, &items[i])?;
     }
     let r = match opts.protocol {
         Protocol::Grbl => s.grbl(order, op),
@@ -324,7 +455,24 @@ pub fn stream(
     r.map(|_| sum)
 }
 
-/// The state every protocol's loop shares: the link, the job and what was acknowledged.
+/// Axes within this distance (mm or degrees) of where they should be count as there: GRBL
+/// reports three decimals and programs are written with three.
+pub(super) const AT_TOLERANCE: f64 = 0.02;
+
+fn near(a: [f64; 3], b: [f64; 3]) -> bool {
+    a.iter().zip(&b).all(|(x, y)| (x - y).abs() <= AT_TOLERANCE)
+}
+
+fn plus(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+/// `[f, r, p]` as `feed 1.000 roll 2.000 pin 3.000`.
+pub fn describe_axes(a: [f64; 3]) -> String {
+    format!("feed {:.3} roll {:.3} pin {:.3}", a[0], a[1], a[2])
+}
+
+/// The state every protocol's loop shares: the link, the job and what was executed.
 pub(super) struct Streamer<'a, 'p> {
     /// The byte link.
     pub(super) link: Link<'p>,
@@ -332,36 +480,120 @@ pub(super) struct Streamer<'a, 'p> {
     pub(super) items: &'a [Item],
     /// Host settings.
     pub(super) opts: &'a HostOptions,
-    last_acked: Option<usize>,
+    last_done: Option<usize>,
     trailing: std::collections::HashMap<usize, Vec<usize>>,
 }
 
 impl Streamer<'_, '_> {
-    /// The last acknowledged item, described for messages ("none" before the first).
+    /// The last executed item, described for messages ("none" before the first).
     pub(super) fn last(&self) -> String {
-        match self.last_acked {
+        match self.last_done {
             Some(i) => self.items[i].describe(),
             None => "none".into(),
         }
     }
 
-    /// Record an acknowledged line, then the comment-only lines that follow it (never sent,
-    /// acknowledged in order with the line before them).
-    pub(super) fn ack_item(
+    /// Program position after the last executed item (the resume's start before the first).
+    pub(super) fn program_axes(&self) -> Option<[f64; 3]> {
+        match self.last_done {
+            Some(i) => self.items[i].axes,
+            None => self.opts.resume.as_ref().map(|r| r.axes),
+        }
+    }
+
+    /// Record an executed line, then the comment-only lines that follow it (never sent,
+    /// done in order with the line before them).
+    pub(super) fn done_item(
         &mut self,
         idx: usize,
         op: &mut dyn Operator,
     ) -> Result<(), SerialError> {
-        self.last_acked = Some(idx);
-        self.link.sum.acked += 1;
-        op.acked(idx, &self.items[idx])?;
+        self.last_done = Some(idx);
+        self.link.sum.done += 1;
+        op.done(idx, &self.items[idx])?;
         if let Some(trail) = self.trailing.get(&idx) {
             for &c in trail {
-                self.link.sum.acked += 1;
-                op.acked(c, &self.items[c])?;
+                self.link.sum.done += 1;
+                op.done(c, &self.items[c])?;
             }
         }
         Ok(())
+    }
+
+    /// Journal motion `idx` as sent (when it is one), before its bytes go out.
+    pub(super) fn sending(&mut self, idx: usize, op: &mut dyn Operator) -> Result<(), SerialError> {
+        if self.items[idx].motion {
+            op.sent(idx, &self.items[idx])?;
+        }
+        Ok(())
+    }
+
+    /// At the start of a session, with the position the machine reported (`None` when it
+    /// cannot report one): settle the motion in doubt, journal the session's origin, and return
+    /// the order to send (without the doubted motion when it ran).
+    pub(super) fn settle(
+        &mut self,
+        order: &[usize],
+        firmware: Option<[f64; 3]>,
+        op: &mut dyn Operator,
+    ) -> Result<Vec<usize>, SerialError> {
+        let mut order = order.to_vec();
+        let mut program = self.opts.resume.as_ref().map_or([0.0; 3], |r| r.axes);
+        if let Some(r) = self.opts.resume.clone() {
+            if let Some(u) = r.doubt {
+                if self.doubt_ran(u, &r, firmware)? {
+                    self.done_item(u, op)?;
+                    order.retain(|&i| i != u);
+                    program = self.items[u].axes.unwrap_or(program);
+                }
+            }
+        }
+        if let Some(fw) = firmware {
+            op.origin(fw, program)?;
+        }
+        Ok(order)
+    }
+
+    /// Whether motion `u` ran, from the reported position: it did when the machine stands where
+    /// `u` leads, it did not when it stands where `u` starts; anything else (stopped part way,
+    /// position lost, no report) is unknown and stops the stream.
+    fn doubt_ran(
+        &self,
+        u: usize,
+        r: &Resume,
+        firmware: Option<[f64; 3]>,
+    ) -> Result<bool, SerialError> {
+        let it = &self.items[u];
+        let unknown = |why: String| SerialError::Unknown {
+            what: format!(
+                "{} was sent but the link went before the machine confirmed it had made it; {why}",
+                it.describe()
+            ),
+            item: u,
+        };
+        let Some(after) = it.axes else {
+            return Err(unknown("its axis positions are not known".into()));
+        };
+        if near(r.axes, after) {
+            // It moves nothing: sending it again forms the same wire.
+            return Ok(false);
+        }
+        let (Some(fw), Some(off)) = (firmware, r.offset) else {
+            return Err(unknown(
+                "the machine's position cannot tell whether it ran (no position report, or none from the session before)".into(),
+            ));
+        };
+        let (b, a) = (plus(r.axes, off), plus(after, off));
+        match (near(fw, b), near(fw, a)) {
+            (true, false) => Ok(false),
+            (false, true) => Ok(true),
+            _ => Err(unknown(format!(
+                "the machine reports {}, where it would stand at {} had the motion not run and at {} had it run in full: it stopped part way or lost its position",
+                describe_axes(fw),
+                describe_axes(b),
+                describe_axes(a)
+            ))),
+        }
     }
 
     /// Write `text` and a newline.
@@ -395,6 +627,17 @@ impl Streamer<'_, '_> {
             op.log('<', l);
         }
         Ok(l)
+    }
+
+    /// Before anything was sent: a hold or abort asks; an abort (confirmed) stops.
+    pub(super) fn early_request(&mut self, op: &mut dyn Operator) -> Result<(), SerialError> {
+        match op.request() {
+            Some(r @ (Request::Hold | Request::Abort)) => match op.held(r == Request::Abort) {
+                Held::Resume => Ok(()),
+                Held::Abort => Err(SerialError::Stopped { last: self.last() }),
+            },
+            _ => Ok(()),
+        }
     }
 
     /// Fail with a timeout when `since` is longer ago than the reply timeout.

@@ -6,10 +6,10 @@
 //! ([`StreamJob::open_journal`]) and hands [`StreamJob::items`] and the resume order to
 //! [`super::host::stream`].
 
-use super::host::{self, Item};
+use super::host::{self, Item, Resume};
 use super::journal::{self, Header, Journal, Loaded, ProgramRef, ResumePlan};
 use super::{read_program, Protocol, SerialError};
-use crate::machine::dialect::ParseError;
+use crate::machine::dialect::{MachineOp, ParseError, Parser};
 use crate::machine::profile::Profile;
 use crate::machine::program::Program;
 use crate::machine::sim::{simulate_text, SimError, SimOptions};
@@ -24,6 +24,9 @@ pub struct JobRequest {
     pub resume: Option<PathBuf>,
     /// Where to journal a new job (default: the first program's path + `.journal`).
     pub journal: Option<PathBuf>,
+    /// With `resume`: the operator says the job goes on at this wire and line (1-based), after
+    /// looking at a motion whose execution the journal could not tell.
+    pub resume_at: Option<(usize, usize)>,
 }
 
 /// Why a job cannot start.
@@ -56,6 +59,14 @@ pub enum JobError {
         path: PathBuf,
         /// The line and why.
         source: ParseError,
+    },
+    /// `--resume-at` names no line of the job.
+    #[error("--resume-at {wire}:{line}: the job has no line {line} in wire {wire}")]
+    ResumeAt {
+        /// The wire asked for.
+        wire: usize,
+        /// The line asked for.
+        line: usize,
     },
     /// The simulated machine refused a program (dry run).
     #[error("{}: {source}", path.display())]
@@ -122,16 +133,20 @@ impl StreamJob {
         let paths = program_paths(req, resumed.as_ref())?;
         let texts = read_all(&paths)?;
         let programs = numbered(&paths, &texts, profile)?;
-        let items = host::job_items(&programs, protocol).map_err(JobError::Program)?;
+        let mut items = host::job_items(&programs, protocol).map_err(JobError::Program)?;
+        read_motions(&mut items, profile);
         let journal_path = journal_path(req, &paths);
-        let acked: &[usize] = match &resumed {
+        let (start, doubt) = match &resumed {
             Some(l) => {
                 check_journal(l, &refs(&paths, &texts), protocol, &journal_path)?;
-                &l.acked
+                match req.resume_at {
+                    Some(at) => (item_at(&items, at)?, None),
+                    None => (l.frontier, l.doubt),
+                }
             }
-            None => &[],
+            None => (0, None),
         };
-        let plan = journal::resume_plan(&items, acked);
+        let plan = journal::resume_plan(&items, start, doubt);
         Ok(StreamJob {
             paths,
             texts,
@@ -164,7 +179,20 @@ impl StreamJob {
 
     /// A resumed job with nothing left to send.
     pub fn is_finished(&self) -> bool {
-        self.resumed.is_some() && self.plan.start >= self.items.len()
+        self.resumed
+            .as_ref()
+            .is_some_and(|l| l.complete || self.plan.start >= self.items.len())
+    }
+
+    /// What the host must settle at connect: where the program stands, the last session's
+    /// offset to the firmware's coordinates, and the motion in doubt (`None` for a new job).
+    pub fn resume(&self) -> Option<Resume> {
+        let l = self.resumed.as_ref()?;
+        Some(Resume {
+            axes: self.plan.axes.unwrap_or([0.0; 3]),
+            offset: l.origin.map(|o| o.offset()),
+            doubt: self.plan.doubt,
+        })
     }
 
     /// Run every program on the simulated machine: what it refuses, the firmware would too.
@@ -202,25 +230,65 @@ impl StreamJob {
     }
 
     /// Open the journal before anything is sent: appended to when resuming, else created
-    /// (an existing one is replaced only with `force`).
-    pub fn open_journal(&self, profile_name: &str, force: bool) -> Result<Journal, JobError> {
+    /// (an existing one is replaced only with `force`, or when it records a complete job).
+    /// `operator`: the start was the operator's word (`--resume-at`).
+    pub fn open_journal(
+        &self,
+        profile_name: &str,
+        force: bool,
+        operator: bool,
+    ) -> Result<Journal, JobError> {
         let journal = match &self.resumed {
             Some(_) => Journal::append(&self.journal_path).and_then(|mut j| {
-                j.resume(self.plan.start)?;
+                j.resume(self.plan.start, operator)?;
                 Ok(j)
             }),
             None => {
                 let header = Header {
-                    wireart_journal: 1,
+                    wireart_journal: journal::VERSION,
                     protocol: self.protocol.to_string(),
                     profile: profile_name.to_string(),
                     programs: refs(&self.paths, &self.texts),
                 };
-                Journal::create(&self.journal_path, &header, force)
+                let fresh = force || journal::is_complete(&self.journal_path);
+                Journal::create(&self.journal_path, &header, fresh)
             }
         };
         journal.map_err(JobError::JournalWrite)
     }
+}
+
+/// The feed, roll and pin letters of the profile's firmware (`-` where it has no roll axis),
+/// to read position reports.
+pub fn axis_letters(profile: &Profile) -> [char; 3] {
+    let d = &profile.dialect;
+    let first = |s: &str| s.chars().next().unwrap_or('-').to_ascii_uppercase();
+    [
+        first(&d.feed_axis),
+        d.rotate_axis.as_deref().map_or('-', first),
+        first(&d.bend_axis),
+    ]
+}
+
+/// Which items move an axis, and the program position after each, read with the profile's
+/// dialect over the whole job in order (the firmware's positions carry over from one wire to
+/// the next). Programs were checked already; a line it refuses keeps the words' reading.
+fn read_motions(items: &mut [Item], profile: &Profile) {
+    let mut parser = Parser::new(profile);
+    for it in items.iter_mut() {
+        if let Ok(op) = parser.parse_line(&it.text, it.line) {
+            it.motion = matches!(op, MachineOp::Move(_));
+        }
+        it.axes = Some(parser.positions());
+    }
+}
+
+/// The item at wire `w`, line `l` (1-based).
+fn item_at(items: &[Item], (w, l): (usize, usize)) -> Result<usize, JobError> {
+    items
+        .iter()
+        .position(|i| i.wire.0 == w && i.line == l)
+        .ok_or(JobError::ResumeAt { wire: w, line: l })
 }
 
 /// The programs: as given, else the resumed journal's.

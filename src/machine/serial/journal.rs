@@ -1,18 +1,28 @@
-//! The stream journal: every acknowledged line, written and flushed as it is acknowledged, so an
-//! interrupted job can resume.
+//! The stream journal: what the machine has executed, written and flushed as it happens, so an
+//! interrupted job resumes at the next motion, neither skipping nor repeating one.
 //!
 //! Format: JSON lines. The first line names the job,
-//! `{"wireart_journal":1,"protocol":"grbl","profile":"grbl","programs":[{"path":..,"lines":..,"fnv1a":..}]}`;
-//! then one line per acknowledged item, `{"ack":i,"p":prog,"l":line}` (`i` is the item's index in
-//! the job), and `{"resume":i}` when a session resumes. A torn last line (power cut mid-write) is
-//! ignored.
+//! `{"wireart_journal":2,"protocol":"grbl","profile":"grbl","programs":[{"path":..,"lines":..,"fnv1a":..}]}`;
+//! then, as they happen:
+//! - `{"sent":i}`: motion item `i` (its index in the job) is about to go out; from now on the
+//!   machine may have made it, in full or in part.
+//! - `{"done":i,"p":prog,"l":line}`: item `i` was executed (a motion once the firmware's sync
+//!   answered, see [`super::host`]; another line on its `ok`).
+//! - `{"origin":{"firmware":[f,r,p],"program":[f,r,p]}}`: at a session's start, where the machine
+//!   reported itself and where the program stood: their difference maps program positions to
+//!   the firmware's, which a resume uses to settle a motion in doubt.
+//! - `{"resume":i}` when a session resumes at item `i`, `{"resume":i,"operator":true}` when the
+//!   operator said where (`--resume-at`): everything before `i` counts as done.
+//! - `{"complete":true}` once every item was executed: a rerun starts a new journal.
 //!
-//! Resuming (see [`resume_plan`]): the job continues after the last acknowledged line, moved
-//! forward to the next bend-step boundary when that line is inside a step. A step's feed cannot
-//! be taken back, and the link may have lost the `ok` of a line that ran, so the step in
-//! progress is never restarted; its unsent lines are reported instead. After the user re-homes,
-//! the program's set-up lines (those before its first step, pauses excluded) are sent again,
-//! because a reset restores the firmware's modal defaults.
+//! A torn last line (power cut mid-write) is ignored. Version 1 journals recorded acknowledged
+//! lines (queued, not necessarily made) and are refused.
+//!
+//! Resuming (see [`resume_plan`]): the job continues at the first item not done. A motion sent
+//! and not done is in doubt ([`ResumePlan::doubt`]); the host settles it from the machine's
+//! position. The program's set-up lines (those before its first step, pauses excluded) are sent
+//! again first when the job resumes past them, because a reset restores the firmware's modal
+//! defaults.
 
 use super::host::Item;
 use super::SerialError;
@@ -66,11 +76,31 @@ pub struct Header {
     pub programs: Vec<ProgramRef>,
 }
 
+/// The journal format version this build writes and reads.
+pub const VERSION: u32 = 2;
+
 #[derive(Serialize, Deserialize)]
-struct AckLine {
-    ack: usize,
+struct DoneLine {
+    done: usize,
     p: usize,
     l: usize,
+}
+
+/// Where the machine and the program stood at a session's start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Origin {
+    /// The position the firmware reported (feed, roll, pin).
+    pub firmware: [f64; 3],
+    /// The program position at that moment.
+    pub program: [f64; 3],
+}
+
+impl Origin {
+    /// Firmware minus program position.
+    pub fn offset(&self) -> [f64; 3] {
+        let (f, p) = (self.firmware, self.program);
+        [f[0] - p[0], f[1] - p[1], f[2] - p[2]]
+    }
 }
 
 /// An open journal, appending.
@@ -111,16 +141,23 @@ impl Journal {
             path: path.to_path_buf(),
         };
         let line = serde_json::to_string(header).expect("header serialises");
+        debug_assert_eq!(header.wireart_journal, VERSION);
         j.write_line(&line)?;
         Ok(j)
     }
 
-    /// Append to an existing journal.
+    /// Append to an existing journal; a torn last line (no line end) is cut off first, so the
+    /// lines that follow it stay readable.
     pub fn append(path: &Path) -> Result<Journal, SerialError> {
+        let text = std::fs::read(path).map_err(|e| io_err(path, e))?;
+        let keep = text.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
         let file = OpenOptions::new()
             .append(true)
             .open(path)
             .map_err(|e| io_err(path, e))?;
+        if keep < text.len() {
+            file.set_len(keep as u64).map_err(|e| io_err(path, e))?;
+        }
         Ok(Journal {
             file,
             path: path.to_path_buf(),
@@ -134,20 +171,40 @@ impl Journal {
             .map_err(|e| io_err(&self.path, e))
     }
 
-    /// Record that item `idx` was acknowledged (written and flushed before returning).
-    pub fn ack(&mut self, idx: usize, item: &Item) -> Result<(), SerialError> {
-        let line = serde_json::to_string(&AckLine {
-            ack: idx,
+    /// Record that item `idx` was executed (written and flushed before returning).
+    pub fn done(&mut self, idx: usize, item: &Item) -> Result<(), SerialError> {
+        let line = serde_json::to_string(&DoneLine {
+            done: idx,
             p: item.prog,
             l: item.line,
         })
-        .expect("ack serialises");
+        .expect("done serialises");
         self.write_line(&line)
     }
 
-    /// Record that a session resumes at item `idx`.
-    pub fn resume(&mut self, idx: usize) -> Result<(), SerialError> {
-        self.write_line(&format!("{{\"resume\":{idx}}}"))
+    /// Record that motion `idx` is about to be sent (before its bytes go out).
+    pub fn sent(&mut self, idx: usize) -> Result<(), SerialError> {
+        self.write_line(&format!("{{\"sent\":{idx}}}"))
+    }
+
+    /// Record where the machine and the program stood at the session's start.
+    pub fn origin(&mut self, origin: &Origin) -> Result<(), SerialError> {
+        let v = serde_json::json!({ "origin": origin });
+        self.write_line(&v.to_string())
+    }
+
+    /// Record that a session resumes at item `idx` (`operator`: the operator said so).
+    pub fn resume(&mut self, idx: usize, operator: bool) -> Result<(), SerialError> {
+        if operator {
+            self.write_line(&format!("{{\"resume\":{idx},\"operator\":true}}"))
+        } else {
+            self.write_line(&format!("{{\"resume\":{idx}}}"))
+        }
+    }
+
+    /// Record that every item was executed.
+    pub fn complete(&mut self) -> Result<(), SerialError> {
+        self.write_line("{\"complete\":true}")
     }
 }
 
@@ -156,15 +213,29 @@ impl Journal {
 pub struct Loaded {
     /// The job.
     pub header: Header,
-    /// Acknowledged item indices, in the order recorded.
-    pub acked: Vec<usize>,
+    /// Executed item indices, in the order recorded.
+    pub done: Vec<usize>,
+    /// The first item not known to be done (everything before it was executed).
+    pub frontier: usize,
+    /// A motion sent at or after the frontier and not recorded done: it may have run.
+    pub doubt: Option<usize>,
+    /// The last session's origin, when its machine reported a position.
+    pub origin: Option<Origin>,
+    /// True once the whole job was executed.
+    pub complete: bool,
 }
 
-impl Loaded {
-    /// The highest acknowledged item.
-    pub fn last(&self) -> Option<usize> {
-        self.acked.iter().copied().max()
-    }
+/// One journal line after the header.
+#[derive(Deserialize)]
+struct Entry {
+    done: Option<usize>,
+    sent: Option<usize>,
+    resume: Option<usize>,
+    #[serde(default)]
+    operator: bool,
+    origin: Option<Origin>,
+    #[serde(default)]
+    complete: bool,
 }
 
 /// Read a journal.
@@ -178,75 +249,93 @@ pub fn load(path: &Path) -> Result<Loaded, SerialError> {
     let first = lines.next().ok_or_else(|| bad("empty file".into()))?;
     let header: Header = serde_json::from_str(first)
         .map_err(|e| bad(format!("line 1 is not a wireart journal header: {e}")))?;
-    if header.wireart_journal != 1 {
+    if header.wireart_journal == 1 {
+        return Err(bad("written by an older wireart, which recorded acknowledged (queued) lines rather than executed ones, so it cannot tell what the machine made: check the wire, then stream the rest anew or pass --force to start over".into()));
+    }
+    if header.wireart_journal != VERSION {
         return Err(bad(format!(
-            "version {} is not supported (expected 1)",
+            "version {} is not supported (expected {VERSION})",
             header.wireart_journal
         )));
     }
-    let mut acked = Vec::new();
+    let mut l = Loaded {
+        header,
+        done: Vec::new(),
+        frontier: 0,
+        doubt: None,
+        origin: None,
+        complete: false,
+    };
     let all: Vec<&str> = lines.collect();
-    for (i, l) in all.iter().enumerate() {
-        if l.trim().is_empty() {
+    for (i, line) in all.iter().enumerate() {
+        if line.trim().is_empty() {
             continue;
         }
-        match serde_json::from_str::<serde_json::Value>(l) {
-            Ok(v) => {
-                if let Some(a) = v.get("ack").and_then(|a| a.as_u64()) {
-                    acked.push(a as usize);
-                }
-            }
+        match serde_json::from_str::<Entry>(line) {
+            Ok(e) => l.apply(&e),
             // Only the last line may be torn.
             Err(_) if i + 1 == all.len() => {}
             Err(e) => return Err(bad(format!("line {}: {e}", i + 2))),
         }
     }
-    Ok(Loaded { header, acked })
+    Ok(l)
+}
+
+impl Loaded {
+    /// Fold one journal line into what is known.
+    fn apply(&mut self, e: &Entry) {
+        if let Some(i) = e.sent {
+            self.doubt = Some(i);
+        }
+        if let Some(i) = e.done {
+            self.done.push(i);
+            self.frontier = self.frontier.max(i + 1);
+            if self.doubt == Some(i) {
+                self.doubt = None;
+            }
+        }
+        if let Some(i) = e.resume {
+            if e.operator {
+                self.frontier = i;
+                self.doubt = None;
+            }
+        }
+        if let Some(o) = e.origin {
+            self.origin = Some(o);
+        }
+        if e.complete {
+            self.complete = true;
+        }
+        if self.doubt.is_some_and(|d| d < self.frontier) {
+            self.doubt = None;
+        }
+    }
+}
+
+/// True when `path` holds a journal of this version marked complete (a rerun may replace it).
+pub fn is_complete(path: &Path) -> bool {
+    load(path).is_ok_and(|l| l.complete)
 }
 
 /// Where a resumed job starts.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ResumePlan {
     /// Item indices to send, in order: set-up lines again, then the rest of the job.
     pub order: Vec<usize>,
     /// The first item of the rest of the job (`items.len()` when nothing is left).
     pub start: usize,
-    /// Items of an interrupted step that are not sent (they would run a step from its middle).
-    pub skipped: Vec<usize>,
     /// Set-up lines sent again before `start`.
     pub preamble: Vec<usize>,
+    /// The motion that may have run (in full, part way or not at all); the host settles it.
+    pub doubt: Option<usize>,
+    /// Program position (feed, roll, pin) after the last executed item, when known.
+    pub axes: Option<[f64; 3]>,
 }
 
-/// Plan a resume from the acknowledged items, as described in the module docs: after the last
-/// acknowledged command line (comment-only lines do not count).
-pub fn resume_plan(items: &[Item], acked: &[usize]) -> ResumePlan {
-    let last = acked
-        .iter()
-        .copied()
-        .filter(|&i| i < items.len() && !items[i].cmd.is_empty())
-        .max();
-    let Some(last) = last else {
-        return ResumePlan {
-            order: (0..items.len()).collect(),
-            start: 0,
-            skipped: Vec::new(),
-            preamble: Vec::new(),
-        };
-    };
-    let mut start = last + 1;
-    let mut skipped = Vec::new();
-    if let Some(step) = items[last].step {
-        // Inside a step: go on to the first line that is not part of it.
-        while start < items.len()
-            && items[start].prog == items[last].prog
-            && items[start].step == Some(step)
-        {
-            if !items[start].cmd.is_empty() {
-                skipped.push(start);
-            }
-            start += 1;
-        }
-    }
+/// Plan a job from what is done: all of it when nothing is, else from `start` (the first item
+/// not done) with the set-up lines first, as described in the module docs.
+pub fn resume_plan(items: &[Item], start: usize, doubt: Option<usize>) -> ResumePlan {
+    let start = start.min(items.len());
     let mut preamble = Vec::new();
     if start < items.len() {
         let prog = items[start].prog;
@@ -266,11 +355,16 @@ pub fn resume_plan(items: &[Item], acked: &[usize]) -> ResumePlan {
     }
     let mut order = preamble.clone();
     order.extend(start..items.len());
+    let axes = match start {
+        0 => Some([0.0; 3]),
+        s => items[s - 1].axes,
+    };
     ResumePlan {
         order,
         start,
-        skipped,
         preamble,
+        doubt: doubt.filter(|&d| d >= start && d < items.len()),
+        axes,
     }
 }
 
@@ -292,6 +386,8 @@ mod tests {
                 steps: 2,
                 wire: (1, 1),
                 pause: super::super::is_pause(cmd),
+                motion: super::super::host::is_motion(cmd),
+                axes: Some([i as f64, 0.0, 0.0]),
             })
             .collect()
     }
@@ -309,61 +405,99 @@ mod tests {
         ])
     }
 
-    #[test]
-    fn resume_after_a_finished_step_starts_the_next_with_the_setup_again() {
-        let it = job();
-        let p = resume_plan(&it, &[0, 1, 2, 3, 4]);
-        assert_eq!(p.start, 5);
-        assert_eq!(p.preamble, vec![0, 1]);
-        assert_eq!(p.order, vec![0, 1, 5, 6, 7]);
-        assert!(p.skipped.is_empty());
+    fn header() -> Header {
+        Header {
+            wireart_journal: VERSION,
+            protocol: "grbl".into(),
+            profile: "grbl".into(),
+            programs: vec![ProgramRef::of("a.gcode", "G21\nG1 X1\n")],
+        }
     }
 
     #[test]
-    fn resume_inside_a_step_moves_to_the_next_boundary() {
+    fn resume_after_a_finished_step_starts_the_next_with_the_setup_again() {
         let it = job();
-        // The feed of step 1 was acknowledged; rotating and bending it from the middle is refused.
-        let p = resume_plan(&it, &[0, 1, 2]);
+        let p = resume_plan(&it, 5, None);
         assert_eq!(p.start, 5);
-        assert_eq!(p.skipped, vec![3, 4]);
+        assert_eq!(p.preamble, vec![0, 1]);
+        assert_eq!(p.order, vec![0, 1, 5, 6, 7]);
+        assert_eq!(p.axes, Some([4.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn resume_inside_a_step_continues_at_the_next_motion() {
+        let it = job();
+        // The feed of step 1 was made, its roll was sent and may have run.
+        let p = resume_plan(&it, 3, Some(3));
+        assert_eq!(p.order, vec![0, 1, 3, 4, 5, 6, 7]);
+        assert_eq!(p.doubt, Some(3));
+        // A doubt before the start is settled already.
+        assert_eq!(resume_plan(&it, 4, Some(3)).doubt, None);
     }
 
     #[test]
     fn resume_in_the_setup_continues_there_and_nothing_left_is_empty() {
         let it = job();
-        let p = resume_plan(&it, &[0]);
+        let p = resume_plan(&it, 1, None);
         assert_eq!(p.order, vec![1, 2, 3, 4, 5, 6, 7]);
         assert!(p.preamble.is_empty());
-        let p = resume_plan(&it, &[7]);
-        assert!(p.order.is_empty());
-        assert_eq!(resume_plan(&it, &[]).order.len(), 8);
+        assert!(resume_plan(&it, 8, None).order.is_empty());
+        assert_eq!(resume_plan(&it, 0, None).order.len(), 8);
     }
 
     #[test]
-    fn journal_round_trips_and_ignores_a_torn_last_line() {
+    fn journal_keeps_done_sent_origin_and_complete_and_ignores_a_torn_last_line() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("job.journal");
-        let h = Header {
-            wireart_journal: 1,
-            protocol: "grbl".into(),
-            profile: "grbl".into(),
-            programs: vec![ProgramRef::of("a.gcode", "G21\nG1 X1\n")],
-        };
+        let h = header();
         let it = job();
         let mut j = Journal::create(&path, &h, false).unwrap();
-        j.ack(0, &it[0]).unwrap();
-        j.ack(1, &it[1]).unwrap();
+        let o = Origin {
+            firmware: [5.0, 1.0, 0.0],
+            program: [0.0; 3],
+        };
+        j.origin(&o).unwrap();
+        for i in 0..3 {
+            if it[i].motion {
+                j.sent(i).unwrap();
+            }
+            j.done(i, &it[i]).unwrap();
+        }
+        j.sent(3).unwrap();
         drop(j);
         assert!(
             Journal::create(&path, &h, false).is_err(),
             "no overwrite without force"
         );
         let mut f = OpenOptions::new().append(true).open(&path).unwrap();
-        f.write_all(b"{\"ack\":2,\"p\"").unwrap();
+        f.write_all(b"{\"done\":3,\"p\"").unwrap();
         let l = load(&path).unwrap();
         assert_eq!(l.header, h);
-        assert_eq!(l.acked, vec![0, 1]);
-        assert_eq!(l.last(), Some(1));
-        assert_eq!(h.programs[0].lines, 2);
+        assert_eq!(l.done, vec![0, 1, 2]);
+        assert_eq!((l.frontier, l.doubt), (3, Some(3)));
+        assert_eq!(l.origin.unwrap().offset(), [5.0, 1.0, 0.0]);
+        assert!(!l.complete && !is_complete(&path));
+        // The operator says where to go on: the doubt is theirs.
+        let mut j = Journal::append(&path).unwrap();
+        j.resume(4, true).unwrap();
+        let l = load(&path).unwrap();
+        assert_eq!((l.frontier, l.doubt), (4, None));
+        j.complete().unwrap();
+        assert!(is_complete(&path));
+    }
+
+    #[test]
+    fn version_1_journals_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("old.journal");
+        let mut h = header();
+        h.wireart_journal = 1;
+        std::fs::write(
+            &path,
+            serde_json::to_string(&h).unwrap() + "\n{\"ack\":0,\"p\":0,\"l\":1}\n",
+        )
+        .unwrap();
+        let e = load(&path).unwrap_err().to_string();
+        assert!(e.contains("acknowledged"), "{e}");
     }
 }

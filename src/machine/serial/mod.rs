@@ -14,7 +14,8 @@
 //!
 //! [`host`] streams a job over any [`Port`]; [`device`] runs the firmware model over the other end
 //! of a pseudo-terminal pair ([`pty`]) and feeds each accepted line to a [`LineExecutor`].
-//! [`journal`] records acknowledged lines so an interrupted job resumes at a bend-step boundary.
+//! [`journal`] records executed lines (a motion counts once the machine has made it, see
+//! [`host`]) so an interrupted job resumes at the next motion, neither skipping nor repeating one.
 
 pub mod ack;
 pub mod device;
@@ -183,21 +184,21 @@ pub enum SerialError {
         source: std::io::Error,
     },
     /// Reading or writing failed: the device went away.
-    #[error("serial link lost ({what}); last acknowledged: {last}")]
+    #[error("serial link lost ({what}); last executed: {last}")]
     Disconnected {
         /// What failed.
         what: String,
-        /// The last acknowledged line, described.
+        /// The last executed line, described.
         last: String,
     },
     /// Nothing came back in time.
-    #[error("no reply from the machine within {secs:.1} s ({waiting}); last acknowledged: {last}")]
+    #[error("no reply from the machine within {secs:.1} s ({waiting}); last executed: {last}")]
     Timeout {
         /// Seconds waited.
         secs: f64,
         /// What was awaited.
         waiting: String,
-        /// The last acknowledged line, described.
+        /// The last executed line, described.
         last: String,
     },
     /// The machine answered a line with an error.
@@ -208,10 +209,28 @@ pub enum SerialError {
         /// The reply as received, with its meaning when known.
         reply: String,
     },
+    /// The machine reset or raised an alarm during the stream: what it had queued is lost.
+    #[error("{what}; last executed: {last}")]
+    Reset {
+        /// What happened.
+        what: String,
+        /// The last executed line, described.
+        last: String,
+        /// True when the firmware is in alarm lock (GRBL needs `$X`: `--unlock`).
+        alarm: bool,
+    },
+    /// Whether a motion ran cannot be known: the operator must look and say.
+    #[error("{what}")]
+    Unknown {
+        /// What is unknown and why.
+        what: String,
+        /// The job item in doubt.
+        item: usize,
+    },
     /// The stream was stopped by the user.
-    #[error("stopped by the user; last acknowledged: {last}")]
+    #[error("stopped by the user; last executed: {last}")]
     Stopped {
-        /// The last acknowledged line, described.
+        /// The last executed line, described.
         last: String,
     },
     /// A program line cannot be sent in this protocol.

@@ -1,6 +1,8 @@
 //! The ack host loop.
 //!
-//! ack: one line, one `ok`.
+//! ack: one line, one `ok`, sent once the line has run (the protocol's contract), so the `ok`
+//! makes a line done. A motion is journaled as sent first: when the link goes before its `ok`,
+//! nothing can tell whether it ran (the protocol has no position report) and the resume asks.
 
 use super::reply as ack;
 use crate::machine::serial::host::{Operator, Streamer, SLICE};
@@ -14,16 +16,18 @@ impl Streamer<'_, '_> {
         order: &[usize],
         op: &mut dyn Operator,
     ) -> Result<(), SerialError> {
+        // No position report: a motion in doubt is the operator's to settle.
+        let order = &self.settle(order, None, op)?[..];
         let mut pos = 0;
         let mut prev_prog = None;
         loop {
-            if op.stop_requested() {
-                return Err(SerialError::Stopped { last: self.last() });
-            }
+            // One line at a time: a hold simply waits here, between lines.
+            self.early_request(op)?;
             let Some(idx) = self.next_when_idle(order, &mut pos, &mut prev_prog, op)? else {
                 return Ok(());
             };
             let cmd = self.items[idx].cmd.clone();
+            self.sending(idx, op)?;
             self.send_line(&cmd, op)?;
             let t = Instant::now();
             loop {
@@ -41,7 +45,7 @@ impl Streamer<'_, '_> {
                     None => self.timeout(t, "an `ok`")?,
                 }
             }
-            self.ack_item(idx, op)?;
+            self.done_item(idx, op)?;
             pos += 1;
             if self.items[idx].pause && !op.pause(&self.items[idx]) {
                 return Err(SerialError::Stopped { last: self.last() });
