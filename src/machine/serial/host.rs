@@ -580,7 +580,7 @@ impl Streamer<'_, '_> {
         }
         let (Some(fw), Some(off)) = (firmware, r.offset) else {
             return Err(unknown(
-                "the machine's position cannot tell whether it ran (no position report, or none from the session before)".into(),
+                "the machine's position cannot tell whether it ran (no position report, GRBL in alarm with its position lost, or no report from the session before)".into(),
             ));
         };
         let (b, a) = (plus(r.axes, off), plus(after, off));

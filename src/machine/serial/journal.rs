@@ -457,11 +457,11 @@ mod tests {
             program: [0.0; 3],
         };
         j.origin(&o).unwrap();
-        for i in 0..3 {
-            if it[i].motion {
+        for (i, item) in it.iter().enumerate().take(3) {
+            if item.motion {
                 j.sent(i).unwrap();
             }
-            j.done(i, &it[i]).unwrap();
+            j.done(i, item).unwrap();
         }
         j.sent(3).unwrap();
         drop(j);

@@ -104,7 +104,10 @@ impl Streamer<'_, '_> {
         op: &mut dyn Operator,
     ) -> Result<(), SerialError> {
         let state = self.grbl_handshake(op)?;
-        let order = self.settle(order, state.axes, op)?;
+        // After an alarm (a reset in motion, a limit) GRBL flags its position as lost: it
+        // cannot settle a doubt.
+        let firmware = state.axes.filter(|_| !state.state.starts_with("Alarm"));
+        let order = self.settle(order, firmware, op)?;
         let now = Instant::now();
         let mut w = Window {
             counter: match self.opts.flow {
@@ -411,14 +414,12 @@ impl Streamer<'_, '_> {
             }
         };
         op.status(&st);
-        if st.state.starts_with("Alarm") {
-            if !self.opts.unlock {
-                return Err(SerialError::Reset {
-                    what: "GRBL is in alarm lock: home it ($H), or check the machine and pass --unlock to send $X".into(),
-                    last: self.last(),
-                    alarm: true,
-                });
-            }
+        if st.state.starts_with("Alarm") && !self.opts.unlock {
+            return Err(SerialError::Reset {
+                what: "GRBL is in alarm lock: home it ($H), or check the machine and pass --unlock to send $X".into(),
+                last: self.last(),
+                alarm: true,
+            });
         }
         if self.opts.unlock {
             self.grbl_unlock(op)?;
