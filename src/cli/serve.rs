@@ -6,7 +6,8 @@
 //!
 //! After an injected disconnect the machine "power-cycles": a new pseudo-terminal is opened (its
 //! path printed, the link moved) and the wire formed so far is kept, so `wireart stream --resume`
-//! can finish the job.
+//! can finish the job. The link is removed when the server ends (Ctrl-C and SIGTERM included:
+//! the `ctrlc` handler only raises a flag, the serving loop sees it and returns normally).
 
 use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
@@ -16,10 +17,12 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
-use wireart::machine::serial::device::{Device, DeviceOptions, DeviceStats, Faults, SessionEnd};
-use wireart::machine::serial::pty::{make_link, Pty};
+use wireart::machine::serial::device::{
+    Device, DeviceOptions, DeviceStats, Faults, SessionEnd, SimMachine, BLOCKS,
+};
+use wireart::machine::serial::pty::{DeviceLink, Pty};
 use wireart::machine::serial::Protocol;
-use wireart::machine::sim::{SimOptions, SimReport, Simulator};
+use wireart::machine::sim::{SimOptions, SimReport};
 use wireart::machine::Profile;
 use wireart::output::write_atomic;
 
@@ -35,6 +38,16 @@ pub struct ServeArgs {
     /// Processing time of one command, in milliseconds.
     #[arg(long, default_value_t = 1.0, requires = "serve")]
     pub process_ms: f64,
+    /// Machine time per real time: motions take their time at the programmed rate times this
+    /// (0: at once; 0.01 runs a 60 s job in 0.6 s).
+    #[arg(long, value_name = "S", default_value_t = 1.0, requires = "serve")]
+    pub time_scale: f64,
+    /// Usable planner blocks (GRBL 1.1 and Marlin 2.x: 15).
+    #[arg(long, value_name = "N", default_value_t = BLOCKS, requires = "serve")]
+    pub planner_blocks: usize,
+    /// Send replies only when more bytes arrive from the host (a GRBL simulator build does so).
+    #[arg(long, requires = "serve")]
+    pub reply_on_input: bool,
     /// Model the time each byte takes at the profile's baud rate (10 bits per byte).
     #[arg(long, requires = "serve")]
     pub model_baud: bool,
@@ -50,6 +63,14 @@ pub struct ServeArgs {
     /// Drop the link after acknowledging N lines (once; the machine keeps its wire).
     #[arg(long, value_name = "N", requires = "serve")]
     pub disconnect_after: Option<usize>,
+    /// Drop the link once X motions were made (7: as motion 7 ends; 6.5: halfway through motion
+    /// 7). The machine keeps its wire; what was queued is lost.
+    #[arg(long, value_name = "X", requires = "serve")]
+    pub disconnect_after_motions: Option<f64>,
+    /// Soft-reset the firmware once X motions were made (GRBL: as Ctrl-X, `ALARM:3` when in
+    /// motion; Marlin: a reboot).
+    #[arg(long, value_name = "X", requires = "serve")]
+    pub reset_after_motions: Option<f64>,
     /// Answer the N-th line with an error instead of running it.
     #[arg(long, value_name = "N", requires = "serve")]
     pub error_at: Option<usize>,
@@ -76,7 +97,10 @@ pub fn run(
 ) -> anyhow::Result<()> {
     check_args(args, [output, report], ctx)?;
     let protocol: Protocol = profile.serial.protocol.into();
-    let mut device = Device::new(Simulator::new(profile, &sim), device_options(args, profile));
+    let mut device = Device::new(
+        SimMachine::new(profile, &sim),
+        device_options(args, profile),
+    );
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -116,6 +140,25 @@ fn check_args(args: &ServeArgs, outputs: [Option<&Path>; 2], ctx: Ctx) -> anyhow
         ))
         .exit_code(Exit::Usage);
     }
+    if !(args.time_scale >= 0.0 && args.time_scale.is_finite()) {
+        return Err(anyhow::anyhow!(
+            "--time-scale {}: must be ≥ 0",
+            args.time_scale
+        ))
+        .exit_code(Exit::Usage);
+    }
+    if args.planner_blocks == 0 {
+        return Err(anyhow::anyhow!("--planner-blocks 0: must be ≥ 1")).exit_code(Exit::Usage);
+    }
+    for (name, v) in [
+        ("--disconnect-after-motions", args.disconnect_after_motions),
+        ("--reset-after-motions", args.reset_after_motions),
+    ] {
+        if v.is_some_and(|v| !(v > 0.0 && v.is_finite())) {
+            return Err(anyhow::anyhow!("{name} {}: must be > 0", v.unwrap_or(0.0)))
+                .exit_code(Exit::Usage);
+        }
+    }
     if !(args.process_ms >= 0.0 && args.process_ms.is_finite()) {
         return Err(anyhow::anyhow!(
             "--process-ms {}: must be ≥ 0",
@@ -142,11 +185,16 @@ fn device_options(args: &ServeArgs, profile: &Profile) -> DeviceOptions {
     opts.model_byte_time = args.model_baud;
     opts.process = Duration::from_secs_f64(args.process_ms / 1e3);
     opts.boot_alarm = args.alarm_lock;
+    opts.time_scale = args.time_scale;
+    opts.planner_blocks = args.planner_blocks;
+    opts.reply_on_input = args.reply_on_input;
     opts.faults = Faults {
         drop_ack: args.drop_ack,
         corrupt: args.corrupt,
         disconnect_after: args.disconnect_after,
         error_at: args.error_at,
+        disconnect_after_motions: args.disconnect_after_motions,
+        reset_after_motions: args.reset_after_motions,
         seed: args.seed,
     };
     opts
@@ -155,18 +203,23 @@ fn device_options(args: &ServeArgs, profile: &Profile) -> DeviceOptions {
 /// Open a pseudo-terminal and serve host sessions on it; a dropped link (fault injection)
 /// opens a new one. Returns the number of sessions served.
 fn serve_sessions(
-    device: &mut Device<Simulator>,
+    device: &mut Device<SimMachine>,
     args: &ServeArgs,
     profile: &Profile,
     stop: &AtomicBool,
     ctx: Ctx,
 ) -> anyhow::Result<usize> {
     let mut sessions = 0usize;
+    // Dropped on every way out of this function: the link goes with the server.
+    let mut link: Option<DeviceLink> = None;
     loop {
         let mut pty = Pty::open().classified()?;
         pty.release_slave();
-        if let Some(link) = &args.link {
-            make_link(link, &pty.path).exit_code(Exit::Output)?;
+        if let Some(path) = &args.link {
+            match &mut link {
+                Some(l) => l.retarget(&pty.path).exit_code(Exit::Output)?,
+                None => link = Some(DeviceLink::create(path, &pty.path).exit_code(Exit::Output)?),
+            }
         }
         announce(&pty.path, args, profile, ctx);
         loop {
@@ -182,8 +235,8 @@ fn serve_sessions(
                 SessionEnd::Disconnected => {
                     if !ctx.quiet {
                         eprintln!(
-                            "link dropped after {} acknowledged lines (fault injection); the machine keeps its wire",
-                            device.stats.acked
+                            "link dropped after {} acknowledged lines, {} motions made (fault injection); the machine keeps its wire",
+                            device.stats.acked, device.stats.motions
                         );
                     }
                     break;
@@ -231,9 +284,14 @@ fn write_results(
                 "protocol": protocol.to_string(),
                 "sessions": sessions,
                 "executed": stats.executed,
+                "motions": stats.motions,
+                "partial_motions": stats.partial_motions,
+                "dropped_lines": stats.dropped_lines,
+                "planner_peak_blocks": stats.planner_peak,
+                "resets": stats.resets,
+                "alarms": stats.alarms,
                 "acknowledged": stats.acked,
                 "resends": stats.resends,
-                "duplicates_dropped": stats.duplicates,
                 "dropped_acks": stats.dropped_acks,
                 "corrupted_bytes": stats.corrupted,
                 "overflowed_bytes": stats.overflowed,

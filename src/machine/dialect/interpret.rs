@@ -170,6 +170,24 @@ impl Parser {
         self.pos
     }
 
+    /// Back to the power-on modes (absolute, no feed rate, cold extrusion prevented, GRBL's
+    /// modal G0), keeping the axis positions: what a firmware reset does to its parser.
+    pub fn power_on_modes(&mut self) {
+        self.absolute = true;
+        self.e_absolute = None;
+        self.motion = match self.firmware {
+            Firmware::Marlin => None,
+            _ => Some(true),
+        };
+        self.feed_rate = None;
+        self.cold_allowed = false;
+    }
+
+    /// Set the axis positions (feed mm, roll deg, pin deg): where a motion stopped part way.
+    pub fn set_positions(&mut self, pos: [f64; 3]) {
+        self.pos = pos;
+    }
+
     /// Parse one line (without its line ending); `line` is its 1-based number.
     pub fn parse_line(&mut self, text: &str, line: usize) -> Result<MachineOp, ParseError> {
         let err = |what: String| ParseError {

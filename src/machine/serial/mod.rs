@@ -92,37 +92,131 @@ impl Port for serialport::TTYPort {
     }
 }
 
-/// What the simulated device does with each line it accepts: the machine helper's simulator,
-/// or a [`Recorder`] in tests.
-pub trait LineExecutor: Send {
-    /// Execute one accepted command line (comments already removed by the host).
-    /// `line_no` is the 1-based count of lines the device accepted so far (Marlin: the `N`).
-    /// An `Err` is answered with the protocol's error reply.
-    fn execute(&mut self, text: &str, line_no: usize) -> Result<(), String>;
+/// What a line does, as the firmware's parser sees it when it plans the line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LineKind {
+    /// A motion: one planner block, executed in time.
+    Motion,
+    /// `G4 P<s>`: waits for the planner to empty, then dwells.
+    Dwell(f64),
+    /// `M0`/`M1`: waits for the planner to empty, then for the operator.
+    Pause,
+    /// `M2`/`M30`: waits for the planner to empty.
+    End,
+    /// `M400`: waits for the planner to empty.
+    Wait,
+    /// A mode or setting: takes effect in order, no motion.
+    Other,
 }
 
-/// The offline simulator behind the simulated device: every accepted line is executed as the
-/// offline `wireart simulate` would execute it; its refusals become the protocol's error replies.
-impl LineExecutor for crate::machine::sim::Simulator {
-    fn execute(&mut self, text: &str, line_no: usize) -> Result<(), String> {
-        self.execute_line(text, line_no)
-            .map(|_| ())
-            .map_err(|e| e.to_string())
+/// A planned line: what it does and, for a motion, its size and duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Planned {
+    /// What the line does.
+    pub kind: LineKind,
+    /// Duration of the motion at its programmed rate, seconds (0 when unknown or no motion).
+    pub seconds: f64,
+    /// Axis increments of the motion (feed mm, roll deg, pin deg).
+    pub delta: [f64; 3],
+}
+
+impl Planned {
+    /// A line of `kind` with no motion.
+    pub fn still(kind: LineKind) -> Planned {
+        Planned {
+            kind,
+            seconds: 0.0,
+            delta: [0.0; 3],
+        }
     }
 }
 
+/// Why the firmware refused a line when planning it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Refusal {
+    /// The command is not understood (GRBL `error:20`, Marlin `echo:Unknown command`).
+    Unknown(String),
+    /// Understood but prevented (Marlin's cold or too long extrusion): the motion is skipped.
+    Prevented(String),
+}
+
+impl fmt::Display for Refusal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Refusal::Unknown(m) | Refusal::Prevented(m) => f.write_str(m),
+        }
+    }
+}
+
+/// The machine behind the simulated device: it plans each line when the firmware takes it from
+/// its buffer and executes it when the motion is made, in the same order. The machine helper's
+/// simulator ([`device::SimMachine`]) or a [`Recorder`] in tests.
+pub trait LineExecutor: Send {
+    /// Check and plan one command line (comments removed by the host); the machine does not
+    /// move yet. `line_no` is the 1-based count of lines the device accepted so far.
+    fn plan(&mut self, text: &str, line_no: usize) -> Result<Planned, Refusal>;
+    /// Execute a planned line: its motion was made in full.
+    fn execute(&mut self, text: &str, line_no: usize);
+    /// A planned motion was stopped part way (a reset or kill during the motion): `fraction` of
+    /// it, in (0, 1), was made.
+    fn execute_part(&mut self, text: &str, line_no: usize, fraction: f64);
+    /// The firmware reset: lines planned but not executed are forgotten, the parser's modes are
+    /// back at power-on and the positions are where the axes stopped (GRBL keeps `sys_position`
+    /// through a soft reset).
+    fn reset(&mut self);
+    /// Axis positions (feed mm, roll deg, pin deg) after what was executed.
+    fn position(&self) -> [f64; 3];
+}
+
 /// A [`LineExecutor`] that records every executed line; the exact sequence is what a stream
-/// must reproduce (nothing skipped, nothing doubled).
-#[derive(Debug, Default, Clone, PartialEq, Eq)]
+/// must reproduce (nothing skipped, nothing doubled). Motions are lines with a `G0`/`G1` word
+/// or an axis word; they take no time.
+#[derive(Debug, Default, Clone, PartialEq)]
 pub struct Recorder {
     /// Executed lines, in order.
     pub lines: Vec<String>,
+    /// Motions stopped part way: the line and the fraction made.
+    pub partial: Vec<(String, f64)>,
 }
 
 impl LineExecutor for Recorder {
-    fn execute(&mut self, text: &str, _line_no: usize) -> Result<(), String> {
+    fn plan(&mut self, text: &str, _line_no: usize) -> Result<Planned, Refusal> {
+        Ok(Planned::still(recorded_kind(text)))
+    }
+    fn execute(&mut self, text: &str, _line_no: usize) {
         self.lines.push(text.to_string());
-        Ok(())
+    }
+    fn execute_part(&mut self, text: &str, _line_no: usize, fraction: f64) {
+        self.partial.push((text.to_string(), fraction));
+    }
+    fn reset(&mut self) {}
+    fn position(&self) -> [f64; 3] {
+        [0.0; 3]
+    }
+}
+
+/// What a line does, read from its words alone (for the [`Recorder`]): a `G0`/`G1` word, or
+/// axis words without an `M` or `G92` word, is a motion.
+fn recorded_kind(text: &str) -> LineKind {
+    let up = text.to_ascii_uppercase();
+    let words: Vec<&str> = up.split_whitespace().collect();
+    let has = |w: &str| words.contains(&w);
+    let axis = |w: &&str| w.len() > 1 && "XYZEABC".contains(&w[..1]);
+    let m_word = words.iter().any(|w| w.starts_with('M'));
+    if is_pause(text) {
+        LineKind::Pause
+    } else if is_program_end(text) {
+        LineKind::End
+    } else if has("M400") {
+        LineKind::Wait
+    } else if has("G4") || has("G04") {
+        LineKind::Dwell(0.0)
+    } else if ["G0", "G1", "G00", "G01"].iter().any(|g| has(g))
+        || (!m_word && !has("G92") && words.iter().any(axis))
+    {
+        LineKind::Motion
+    } else {
+        LineKind::Other
     }
 }
 

@@ -63,23 +63,80 @@ pub fn open_port(path: &str, baud: u32) -> Result<TTYPort, SerialError> {
         })
 }
 
-/// Point `link` at `target` (a symlink), replacing an older link; refuses to replace a file that is
-/// not a symlink.
-pub fn make_link(link: &Path, target: &Path) -> Result<(), SerialError> {
-    let io = |e: std::io::Error| SerialError::Io {
-        what: format!("creating the link {}", link.display()),
-        source: e,
-    };
-    if let Ok(meta) = std::fs::symlink_metadata(link) {
-        if !meta.file_type().is_symlink() {
+/// A symlink this process made to its device, removed when dropped (on exit, Ctrl-C and
+/// SIGTERM included, as long as the program unwinds normally) if it still points at the device.
+/// It never replaces a file that is not a symlink, nor a link to a device that still exists
+/// (another `simulate --serve`, or a real port): a later `stream --port LINK` must not write into
+/// an unrelated terminal.
+#[derive(Debug)]
+pub struct DeviceLink {
+    link: PathBuf,
+    target: PathBuf,
+}
+
+impl DeviceLink {
+    /// Make `link` point at `target`. An existing symlink is replaced only when it dangles (left
+    /// by a device that is gone).
+    pub fn create(link: &Path, target: &Path) -> Result<DeviceLink, SerialError> {
+        if let Ok(meta) = std::fs::symlink_metadata(link) {
+            if !meta.file_type().is_symlink() {
+                return Err(SerialError::Usage(format!(
+                    "{} exists and is not a symlink; choose another --link path",
+                    link.display()
+                )));
+            }
+            if std::fs::metadata(link).is_ok() {
+                let to = std::fs::read_link(link).unwrap_or_default();
+                return Err(SerialError::Usage(format!(
+                    "{} already links to {}, which exists (another device?); remove it or choose another --link path",
+                    link.display(),
+                    to.display()
+                )));
+            }
+            std::fs::remove_file(link).map_err(|e| link_io(link, e))?;
+        }
+        std::os::unix::fs::symlink(target, link).map_err(|e| link_io(link, e))?;
+        Ok(DeviceLink {
+            link: link.to_path_buf(),
+            target: target.to_path_buf(),
+        })
+    }
+
+    /// Move the link to a new device (after a power cycle), if it still points at ours.
+    pub fn retarget(&mut self, target: &Path) -> Result<(), SerialError> {
+        if std::fs::read_link(&self.link).ok().as_deref() != Some(self.target.as_path()) {
             return Err(SerialError::Usage(format!(
-                "{} exists and is not a symlink; choose another --link path",
-                link.display()
+                "{} was changed by someone else; not moving it",
+                self.link.display()
             )));
         }
-        std::fs::remove_file(link).map_err(io)?;
+        let tmp = self.link.with_extension("wireart-tmp");
+        let _ = std::fs::remove_file(&tmp);
+        std::os::unix::fs::symlink(target, &tmp).map_err(|e| link_io(&tmp, e))?;
+        std::fs::rename(&tmp, &self.link).map_err(|e| link_io(&self.link, e))?;
+        self.target = target.to_path_buf();
+        Ok(())
     }
-    std::os::unix::fs::symlink(target, link).map_err(io)
+
+    /// The link's path.
+    pub fn path(&self) -> &Path {
+        &self.link
+    }
+}
+
+impl Drop for DeviceLink {
+    fn drop(&mut self) {
+        if std::fs::read_link(&self.link).ok().as_deref() == Some(self.target.as_path()) {
+            let _ = std::fs::remove_file(&self.link);
+        }
+    }
+}
+
+fn link_io(link: &Path, e: std::io::Error) -> SerialError {
+    SerialError::Io {
+        what: format!("creating the link {}", link.display()),
+        source: e,
+    }
 }
 
 #[cfg(test)]
@@ -111,17 +168,41 @@ mod tests {
     }
 
     #[test]
-    fn link_points_at_the_device() {
+    fn link_points_at_the_device_and_goes_with_it() {
         let dir = tempfile::tempdir().unwrap();
         let link = dir.path().join("bender");
-        make_link(&link, Path::new("/dev/null")).unwrap();
-        make_link(&link, Path::new("/dev/zero")).unwrap();
+        let a = dir.path().join("a");
+        let b = dir.path().join("b");
+        std::fs::write(&a, "").unwrap();
+        std::fs::write(&b, "").unwrap();
+        let mut l = DeviceLink::create(&link, &a).unwrap();
+        // A second device may not take a live link.
+        assert!(DeviceLink::create(&link, &b).is_err());
+        l.retarget(&b).unwrap();
+        assert_eq!(std::fs::read_link(&link).unwrap(), b);
+        drop(l);
+        assert!(std::fs::symlink_metadata(&link).is_err(), "removed on drop");
+        // A dangling link (a device that is gone) is replaced; a plain file never is.
+        std::os::unix::fs::symlink(dir.path().join("gone"), &link).unwrap();
+        let l = DeviceLink::create(&link, &a).unwrap();
+        drop(l);
+        let file = dir.path().join("plain");
+        std::fs::write(&file, "x").unwrap();
+        assert!(DeviceLink::create(&file, &a).is_err());
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+    }
+
+    #[test]
+    fn a_link_changed_by_someone_else_is_left_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let link = dir.path().join("bender");
+        let l = DeviceLink::create(&link, Path::new("/dev/null")).unwrap();
+        std::fs::remove_file(&link).unwrap();
+        std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+        drop(l);
         assert_eq!(
             std::fs::read_link(&link).unwrap(),
             PathBuf::from("/dev/zero")
         );
-        let file = dir.path().join("plain");
-        std::fs::write(&file, "x").unwrap();
-        assert!(make_link(&file, Path::new("/dev/null")).is_err());
     }
 }

@@ -232,8 +232,6 @@ impl Simulator {
 
     /// Execute one line (1-based `line_no`). Errors are what the firmware would refuse; the
     /// machine state is unchanged by a refused line's motion.
-    /// Execute one line (1-based `line_no`). Errors are what the firmware would refuse; the
-    /// machine state is unchanged by a refused line's motion.
     pub fn execute_line(&mut self, text: &str, line_no: usize) -> Result<LineEffect, SimError> {
         let before = self.parser.clone();
         let op = self.parser.parse_line(text, line_no)?;
@@ -266,6 +264,79 @@ impl Simulator {
             MachineOp::Nothing | MachineOp::Setting(_) | MachineOp::ColdExtrusion { .. } => {}
         }
         Ok(effect)
+    }
+
+    /// Plan a line ahead of execution with `lookahead` (a parser that has read every line
+    /// planned so far, as the firmware's parser runs ahead of its motion): the operation and its
+    /// time. `lookahead` is unchanged when the line is refused.
+    pub fn plan_line(
+        &self,
+        lookahead: &mut Parser,
+        text: &str,
+        line_no: usize,
+    ) -> Result<(MachineOp, f64), SimError> {
+        let before = lookahead.clone();
+        let op = match lookahead.parse_line(text, line_no) {
+            Ok(op) => op,
+            Err(e) => {
+                *lookahead = before;
+                return Err(e.into());
+            }
+        };
+        let mut seconds = 0.0;
+        if let MachineOp::Move(m) = &op {
+            if let Err(e) = self.marlin_refusal(m, &before, line_no) {
+                *lookahead = before;
+                return Err(e);
+            }
+            seconds = self.move_seconds(m);
+        }
+        if let MachineOp::Dwell { seconds: s } = &op {
+            seconds = *s;
+        }
+        Ok((op, seconds))
+    }
+
+    /// The parser as the executed lines left it (modes and axis positions).
+    pub fn parser(&self) -> &Parser {
+        &self.parser
+    }
+
+    /// A firmware reset: the parser's modes go back to power-on; the axes stay where they are.
+    pub fn reset_modes(&mut self) {
+        self.parser.power_on_modes();
+    }
+
+    /// Execute `fraction` (in (0, 1)) of a move line: the axes stop part way, as when a reset
+    /// or kill cuts the motion short. Each axis has made `fraction` of its travel (the axes of
+    /// one block move in proportion); a pin stopped on its way out leaves a stroke of that
+    /// peak. Lines that are not moves are not executed.
+    pub fn execute_part(&mut self, text: &str, line_no: usize, fraction: f64) {
+        let before = self.parser.clone();
+        let Ok(MachineOp::Move(m)) = self.parser.parse_line(text, line_no) else {
+            self.parser = before;
+            return;
+        };
+        let f = fraction.clamp(0.0, 1.0);
+        let part = |axis: Option<(f64, f64)>| axis.map(|(a, b)| (a, a + (b - a) * f));
+        let cut = Move {
+            feed_mm: m.feed_mm * f,
+            roll_deg: part(m.roll_deg),
+            pin_deg: part(m.pin_deg),
+            ..m
+        };
+        self.lines += 1;
+        self.time += self.move_seconds(&cut);
+        let mut pos = before.positions();
+        pos[0] += cut.feed_mm;
+        if let Some((_, to)) = cut.roll_deg {
+            pos[1] = to;
+        }
+        if let Some((_, to)) = cut.pin_deg {
+            pos[2] = to;
+        }
+        self.parser.set_positions(pos);
+        let _ = self.move_wire(&cut, &before, line_no);
     }
 
     /// What Marlin refuses outright: an E move before `M302 P1` allowed cold extrusion, and one

@@ -8,11 +8,12 @@
 //! Marlin documentation, "G-code M110" and "M108".
 //!
 //! Framing: a line is `N<n> <cmd>*<c>` where `c = b_0 ⊕ b_1 ⊕ … ⊕ b_k`, the XOR of every byte
-//! before `*`. The firmware keeps `last_N`; a numbered line is accepted only when
-//! `n = last_N + 1` (or it carries `M110`, which sets `last_N`), and its checksum matches. A line
-//! numbered `last_N - 1` or `last_N` is a repeat caused by crossed resends and is dropped without a
-//! reply. Every other failure answers `Error:<why>, Last Line: <last_N>`, `Resend: <last_N+1>`,
-//! `ok`; the host then re-sends from that number, so nothing is skipped and nothing runs twice.
+//! before `*`. The firmware keeps `last_N` (a C `long`, read with `strtol`, so `N-1` is −1); a
+//! numbered line is accepted only when `n = last_N + 1` (or it carries `M110`, which sets
+//! `last_N` from its own `N`), and its checksum matches. Every failure, a repeated line included,
+//! answers `Error:<why>, Last Line: <last_N>`, flushes the receive buffer, then `Resend: <last_N+1>`
+//! and `ok`; the host re-sends from that number, so nothing is skipped and nothing runs twice.
+//! Unnumbered lines are not checked.
 
 /// Marlin's command queue length (`BUFSIZE`, Configuration_adv.h default 4).
 pub const BUFSIZE: usize = 4;
@@ -115,89 +116,90 @@ pub enum Accept {
     /// Queue this command (`n` is its line number when it had one).
     Command {
         /// The line number, when numbered.
-        n: Option<u32>,
+        n: Option<i64>,
         /// The command without number and checksum.
         cmd: String,
     },
-    /// A repeat of one of the last two lines: dropped with no reply.
-    Duplicate,
     /// Rejected: answer `Error:<msg>`, `Resend: <last_N + 1>`, `ok`.
     Reject(String),
     /// An empty line: nothing.
     Empty,
 }
 
+/// C's `strtol(s, nullptr, 10)`: optional blanks, an optional sign, the digits that follow;
+/// 0 when there are none.
+pub fn strtol(s: &str) -> i64 {
+    let t = s.trim_start();
+    let (neg, digits) = match t.as_bytes().first() {
+        Some(b'-') => (true, &t[1..]),
+        Some(b'+') => (false, &t[1..]),
+        _ => (false, t),
+    };
+    let n: i64 = digits
+        .bytes()
+        .take_while(u8::is_ascii_digit)
+        .fold(0i64, |n, d| {
+            n.saturating_mul(10).saturating_add(i64::from(d - b'0'))
+        });
+    if neg {
+        -n
+    } else {
+        n
+    }
+}
+
 /// The firmware side of line numbering: Marlin's `serial.last_N` and its checks.
 #[derive(Debug, Clone, Default)]
 pub struct LineChecker {
-    /// The last accepted line number.
-    pub last_n: u32,
+    /// The last accepted line number (a C `long`: `N-1 M110 N-1` makes it −1).
+    pub last_n: i64,
 }
 
 impl LineChecker {
-    /// Check one received line (without its line ending), as Marlin's queue does.
+    /// Check one received line (without its line ending), as Marlin 2.x's queue does: only a
+    /// line starting with `N` is checked; `M110` anywhere in it takes the number after its own
+    /// `N` and skips the sequence check; every other number must be `last_N + 1`; then the
+    /// checksum must be there and match.
     pub fn accept(&mut self, line: &str) -> Accept {
-        let command = line.trim();
+        let command = line.trim_start_matches(' ').trim_end();
         if command.is_empty() {
             return Accept::Empty;
         }
-        let bytes = command.as_bytes();
         let star = command.rfind('*');
-        if bytes[0] == b'N' {
-            // Line number: the digits after N (Marlin: strtol after the N).
-            let digits: String = command[1..]
-                .chars()
-                .take_while(|c| c.is_ascii_digit())
-                .collect();
-            let mut n: u32 = digits.parse().unwrap_or(u32::MAX);
-            let m110_at = command.find("M110");
-            if let Some(at) = m110_at {
-                // M110 takes its own N argument when it has one (`N0 M110 N0`).
-                if let Some(n2) = command[at + 4..].find('N') {
-                    let d: String = command[at + 4 + n2 + 1..]
-                        .chars()
-                        .take_while(|c| c.is_ascii_digit())
-                        .collect();
-                    if let Ok(v) = d.parse() {
-                        n = v;
-                    }
-                }
-            }
-            if m110_at.is_none() && n != self.last_n.wrapping_add(1) {
-                // A request-for-resend line already in transit: the same line twice.
-                if n == self.last_n || n.wrapping_add(1) == self.last_n {
-                    return Accept::Duplicate;
-                }
-                return Accept::Reject(format!(
-                    "Line Number is not Last Line Number+1, Last Line: {}",
-                    self.last_n
-                ));
-            }
-            let Some(star) = star else {
-                return Accept::Reject(format!(
-                    "No Checksum with line number, Last Line: {}",
-                    self.last_n
-                ));
-            };
-            let want: Option<u8> = command[star + 1..].trim().parse().ok();
-            if want != Some(checksum(&bytes[..star])) {
-                return Accept::Reject(format!("checksum mismatch, Last Line: {}", self.last_n));
-            }
-            self.last_n = n;
-            // The command starts after the number and the blank.
-            let start = 1 + digits.len();
-            let cmd = command[start..star].trim().to_string();
-            return Accept::Command { n: Some(n), cmd };
+        if !command.starts_with('N') {
+            let cmd = star.map_or(command, |s| &command[..s]).trim().to_string();
+            return Accept::Command { n: None, cmd };
         }
-        if star.is_some() {
+        let m110 = command.contains("M110");
+        let mut npos = 0;
+        if m110 {
+            if let Some(i) = command.get(4..).and_then(|r| r.find('N')) {
+                npos = 4 + i;
+            }
+        }
+        let n = strtol(&command[npos + 1..]);
+        if n != self.last_n.saturating_add(1) && !m110 {
             return Accept::Reject(format!(
-                "No Line Number with checksum, Last Line: {}",
+                "Line Number is not Last Line Number+1, Last Line: {}",
                 self.last_n
             ));
         }
+        let Some(star) = star else {
+            return Accept::Reject(format!(
+                "No Checksum with line number, Last Line: {}",
+                self.last_n
+            ));
+        };
+        if strtol(&command[star + 1..]) != i64::from(checksum(&command.as_bytes()[..star])) {
+            return Accept::Reject(format!("checksum mismatch, Last Line: {}", self.last_n));
+        }
+        self.last_n = n;
+        // The parser skips `N[-0-9]*` and the blanks after it.
+        let body = &command[1..star];
+        let body = body.trim_start_matches(|c: char| c.is_ascii_digit() || c == '-');
         Accept::Command {
-            n: None,
-            cmd: command.to_string(),
+            n: Some(n),
+            cmd: body.trim().to_string(),
         }
     }
 }
@@ -240,8 +242,10 @@ mod tests {
         assert!(
             matches!(k.accept(&frame(3, "G1 X3")), Accept::Reject(m) if m.starts_with("Line Number") && m.ends_with(": 1"))
         );
-        // A repeat of the last line is silent.
-        assert_eq!(k.accept(&frame(1, "G1 X1")), Accept::Duplicate);
+        // A repeat of the last line is answered like any other wrong number (Marlin 2.x).
+        assert!(
+            matches!(k.accept(&frame(1, "G1 X1")), Accept::Reject(m) if m.starts_with("Line Number"))
+        );
         assert_eq!(k.last_n, 1);
     }
 
@@ -253,8 +257,13 @@ mod tests {
         let bad = String::from_utf8(bad).unwrap();
         assert!(matches!(k.accept(&bad), Accept::Reject(m) if m.starts_with("checksum mismatch")));
         assert!(matches!(k.accept("N1 G1 X1"), Accept::Reject(m) if m.starts_with("No Checksum")));
-        assert!(
-            matches!(k.accept("G1 X1*12"), Accept::Reject(m) if m.starts_with("No Line Number"))
+        // An unnumbered line is not checked; its checksum is cut off.
+        assert_eq!(
+            k.accept("G1 X1*12"),
+            Accept::Command {
+                n: None,
+                cmd: "G1 X1".into()
+            }
         );
         assert_eq!(k.last_n, 0);
         // Unnumbered lines are accepted as they are.
@@ -269,6 +278,28 @@ mod tests {
             Accept::Command { .. }
         ));
         assert_eq!(k.last_n, 0);
+    }
+
+    #[test]
+    fn negative_line_numbers_read_as_strtol_reads_them() {
+        // Printrun's printcore opens with `N-1 M110 N-1*<cs>`.
+        let mut k = LineChecker { last_n: 12 };
+        let body = "N-1 M110 N-1";
+        let line = format!("{body}*{}", checksum(body.as_bytes()));
+        assert_eq!(
+            k.accept(&line),
+            Accept::Command {
+                n: Some(-1),
+                cmd: "M110 N-1".into()
+            }
+        );
+        assert_eq!(k.last_n, -1);
+        assert!(matches!(
+            k.accept(&frame(0, "G28")),
+            Accept::Command { n: Some(0), .. }
+        ));
+        assert_eq!(strtol(" -17x"), -17);
+        assert_eq!(strtol("x"), 0);
     }
 
     #[test]
