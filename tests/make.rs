@@ -107,6 +107,35 @@ fn check_kit(kit: &Path, profile_name: &str) {
         );
     }
 
+    // Junction fit: every joint of every wire has a gap in simulation.json, and report.json's
+    // median and worst are theirs.
+    let mut gaps: Vec<f64> = Vec::new();
+    for (i, w) in plan.wires.iter().enumerate() {
+        let g = sims[i]["comparison"]["junction_gaps"].as_array().unwrap();
+        assert_eq!(g.len(), w.joints.len(), "wire {}", i + 1);
+        gaps.extend(g.iter().map(|x| x["gap_mm"].as_f64().unwrap()));
+        assert!(w.joints.iter().all(|j| j.wire_s_mm.is_some()));
+    }
+    gaps.sort_by(f64::total_cmp);
+    let j = &report["junctions"];
+    assert_eq!(j["joints"], gaps.len());
+    let (median, worst) = (
+        j["median_gap_mm"].as_f64().unwrap(),
+        j["worst_gap_mm"].as_f64().unwrap(),
+    );
+    assert!(median <= worst, "median {median} worst {worst}");
+    if let Some(&last) = gaps.last() {
+        assert!((worst - last).abs() < 1e-3, "{worst} vs {last}");
+        let n = gaps.len();
+        let mid = if n % 2 == 1 {
+            gaps[n / 2]
+        } else {
+            0.5 * (gaps[n / 2 - 1] + gaps[n / 2])
+        };
+        assert!((median - mid).abs() < 1e-3, "{median} vs {mid}");
+    }
+    assert_eq!(sim["junctions"], report["junctions"]);
+
     // The sheets list the same wires: one page (or more) per wire, plus the overview.
     let mut pages: BTreeMap<usize, usize> = BTreeMap::new();
     let mut overview = String::new();

@@ -38,7 +38,8 @@ fn chair_plan_has_the_hand_worked_feeds() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("1 wire(s) for profile grbl"), "{out}");
-    assert!(out.contains("exceeds the tolerance"), "{out}");
+    // The chair's only deviation is the die's rounding of its 90° corners: no warning.
+    assert!(!out.contains("past what this die can do"), "{out}");
     let plan = BendPlan::read(&dir.path().join("plan.json")).unwrap();
     assert_eq!(plan.profile, "grbl");
     let w = &plan.wires[0];
@@ -250,12 +251,14 @@ fn every_example_model_plans_and_round_trips_on_the_3d_profiles() {
                     i + 1,
                     w.deviation_mm
                 );
-                // Bigger than the tolerance only with a warning saying so.
-                if w.deviation_mm > 0.5 {
+                // Bigger than the tolerance plus the largest rounding this die can make at a
+                // corner, R·(1/cos(135°/2) − 1), only with a warning saying how far past.
+                let rounding = w.bend_radius_mm * (1.0 / 67.5f64.to_radians().cos() - 1.0);
+                if w.deviation_mm > 0.5 + rounding {
                     assert!(w
                         .warnings
                         .iter()
-                        .any(|m| m.contains("exceeds the tolerance")));
+                        .any(|m| m.contains("mm past what this die can do there")));
                 }
             }
         }

@@ -13,9 +13,12 @@
 //! 1. **Working polyline** W: the target with points inserted so no piece is longer than the
 //!    sampling step h (deviation is sampled at h, so it is within h/2 of the exact value; h is
 //!    at most tolerance/10).
-//! 2. **Corners at a pitch**: target vertices turning by ≥ `sharp` are kept as corners; between
-//!    two of them the arclength L is cut into n = max(1, round(L/pitch)) equal pieces whose ends
-//!    are corners. Corners where the wire does not turn are dropped.
+//! 2. **Corners at a pitch**: target vertices turning by ≥ `sharp`, and the anchors (junctions:
+//!    where the wire must meet other wires), are kept as corners; between two of them the
+//!    arclength L is cut into n = max(1, round(L/pitch)) equal pieces whose ends are corners.
+//!    Corners where the wire does not turn are dropped (a junction on a straight stays on it).
+//!    An anchor kept as a corner turning θ is met within the die's rounding R·(1/cos(θ/2) − 1)
+//!    ([`crate::bend::rounding`]), and exactly where the wire does not turn there.
 //! 3. **Limits** (repeated until nothing changes): a corner turning less than `min_bend` is
 //!    removed; a straight between tangent points shorter than the minimum (interior) or negative
 //!    (ends), |C_{k+1} − C_k| − t_k − t_{k+1} < s_min, is resolved by merging its two corners
@@ -26,18 +29,23 @@
 //!    the setback of its halves, R·tan(θ/4), not R·tan(θ/2) (`split_first`): that setback grows
 //!    without bound towards a hairpin, and judged whole it would remove the neighbours one by
 //!    one and unravel a tight turn into a chord.
-//! 4. **Refinement**: the span (stretch between two corners) with the largest deviation gets a
-//!    new corner at its worst target point, if every straight stays legal and the deviation of
-//!    the affected spans drops; repeated until every span is within tolerance or no split helps.
+//! 4. **Refinement**: the span (stretch between two corners) farthest past its allowance gets a
+//!    new corner at that place (or its worst point, or its middle), if every straight stays legal
+//!    and the excess of the affected spans drops; repeated until every span is within its
+//!    allowance or no split helps. The allowance at a place is tolerance + the die's rounding of
+//!    a sharp target corner the place lies within the setback of ([`crate::bend::rounding`]):
+//!    no corner can remove that rounding, so it is not refined for.
 //! 5. **Smoothed stand-in** ([`discretize_smoothed`], a fallback the planner tries when the
 //!    above is not within tolerance): the same steps on the target smoothed by a Gaussian of
 //!    scale σ along the arclength, measured against the target itself.
 //! 6. **Deviation**: per span, the largest of (a) the distance from each target sample to the
 //!    bent wire (arcs included) and (b) the distance from wire samples every h to the target,
 //!    both measured against the corresponding stretch only (a wire passing close to another part
-//!    of itself does not count as close).
+//!    of itself does not count as close). The place farthest past its allowance is the
+//!    [`Miss`], with the [`Cause`] the discretiser can tell.
 
 use crate::bend::frame::setback;
+use crate::bend::rounding::{rounded_vertices, rounding_at, Rounded};
 use crate::geom::{angle_between, any_perpendicular, point_segment_distance, Point3, Vec3};
 use std::cmp::Ordering;
 use std::collections::{BTreeSet, BinaryHeap};
@@ -73,21 +81,68 @@ pub(crate) struct Discretized {
     pub corners: Vec<Point3>,
     /// Largest distance between the bent wire and the target, mm.
     pub deviation: f64,
-    /// Arclength along the target (mm) near which the deviation is largest.
-    pub worst_s: f64,
-    /// Corners the limits would not let the planner split or place (for warnings).
-    pub limited: bool,
+    /// The target arc length (mm) each corner stands for: where its anchor lies on the target.
+    pub corner_s: Vec<f64>,
+    /// Where the wire is farthest past what the die can do there ([`crate::bend::rounding`]).
+    pub miss: Miss,
+}
+
+/// The place where the bent wire is farthest past the deviation the die allows there:
+/// tolerance + the die's rounding ρ of a sharp corner it lies within the setback of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Miss {
+    /// Distance minus allowed distance at the place, mm (≤ 0: within everywhere).
+    pub excess: f64,
+    /// Distance between wire and target there, mm.
+    pub distance: f64,
+    /// The die's rounding allowed there (the allowance is tolerance + this), mm.
+    pub rounding: f64,
+    /// Arc length along the target, mm.
+    pub s: f64,
+    /// The span (corner k to k + 1) it lies in.
+    pub span: usize,
+    /// Spans past their allowance.
+    pub spans_over: usize,
+    /// What the planner can tell about why.
+    pub cause: Cause,
+}
+
+/// Why a wire is past what the die can do at a place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Cause {
+    /// The target turns more than the machine's largest bend (radians) at a vertex there.
+    MaxBend { turn: f64 },
+    /// Sharp turns of the target (this many) inside the span were dropped or merged: the
+    /// minimum straight (with the setbacks) does not fit between them.
+    Crowded { turns: usize },
+    /// Corners at the pitch with refinement off: the pitch is too coarse for the curvature
+    /// (radius of curvature of the target over the span, mm; infinite when straight).
+    Coarse { pitch: f64, radius: f64 },
+    /// Refinement found no legal split at the places it tries: one more bend would leave a
+    /// straight under the minimum (radius of curvature of the target over the span, mm).
+    Tight { radius: f64 },
+    /// The wire follows the target smoothed at this scale (mm): its turns crowd closer than
+    /// the machine can bend.
+    Smoothed { sigma: f64 },
 }
 
 /// Remove consecutive points closer than `eps`.
 pub(crate) fn dedup(points: &[Point3], eps: f64) -> Vec<Point3> {
+    dedup_map(points, eps).0
+}
+
+/// [`dedup`], and for each input point the index of the output point it became (a dropped
+/// point is a repeat of the last kept one).
+pub(crate) fn dedup_map(points: &[Point3], eps: f64) -> (Vec<Point3>, Vec<usize>) {
     let mut out: Vec<Point3> = Vec::with_capacity(points.len());
+    let mut map = Vec::with_capacity(points.len());
     for p in points {
         if out.last().is_none_or(|q| (p - q).norm() > eps) {
             out.push(*p);
         }
+        map.push(out.len() - 1);
     }
-    out
+    (out, map)
 }
 
 /// Cumulative arclength of a polyline.
@@ -117,6 +172,10 @@ struct Work<'a> {
     sharp: Vec<bool>,
     /// Sampling step.
     h: f64,
+    /// Allowed deviation at each W sample: tolerance + the die's rounding there.
+    allow: Vec<f64>,
+    /// The target's turning vertices and the die's rounding of each.
+    rounded: Vec<Rounded>,
     /// Bounding spheres (centre, radius) of the target's segments in runs of [`RUN`]: run k
     /// holds segments k·RUN .. (k+1)·RUN, i.e. target points k·RUN ..= (k+1)·RUN.
     runs: Vec<(Point3, f64)>,
@@ -162,13 +221,22 @@ impl Work<'_> {
 
 impl<'a> Work<'a> {
     /// Step 1 and 2: build W with the key points and return it with the initial corner indices.
-    fn new(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<usize>) {
+    /// `anchors` (target vertex indices, e.g. junctions) are kept as corners like sharp vertices.
+    fn new(target: &'a [Point3], anchors: &[usize], p: &Params) -> (Work<'a>, Vec<usize>) {
         let ts = arclength(target);
         let total = *ts.last().unwrap_or(&0.0);
         let h = sampling_step(total, p);
-        let forced = sharp_vertices(target, p);
+        let mut forced = sharp_vertices(target, p);
+        forced.extend(anchors.iter().filter(|&&i| i < target.len()));
+        forced.sort_unstable();
+        forced.dedup();
         let keys = pitch_keys(&ts, &forced, p);
         let samples = sample(target, &ts, &forced, &keys, h);
+        let rounded = rounded_vertices(target, &ts, p.r, p.max_bend);
+        let allow = rounding_at(&samples.s, &rounded, h)
+            .into_iter()
+            .map(|rho| p.tol + rho)
+            .collect();
         (
             Work {
                 runs: bounding_runs(target),
@@ -178,6 +246,8 @@ impl<'a> Work<'a> {
                 s: samples.s,
                 sharp: samples.sharp,
                 h,
+                allow,
+                rounded,
             },
             samples.corners,
         )
@@ -381,9 +451,9 @@ fn legal_around(w: &Work, cs: &[Corner], lo: usize, hi: usize, p: &Params) -> bo
     th[lo..=hi].iter().all(|&t| t <= p.max_bend + 1e-12)
 }
 
-/// Step 3: enforce min bend, min straight and max bend by removing, merging and splitting.
-/// Returns true when some corner could not be made legal.
-fn enforce(w: &Work, cs: &mut Vec<Corner>, p: &Params) -> bool {
+/// Step 3: enforce min bend, min straight and max bend by removing, merging and splitting
+/// (a bend left over the maximum is the limits' violation, and the miss says why).
+fn enforce(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
     let mut gave_up: BTreeSet<usize> = BTreeSet::new();
     let cap = 4 * cs.len() + 100;
     for _ in 0..cap {
@@ -476,8 +546,6 @@ fn enforce(w: &Work, cs: &mut Vec<Corner>, p: &Params) -> bool {
         }
         break;
     }
-    let th = angles(w, cs);
-    (1..cs.len().saturating_sub(1)).any(|k| th[k] > p.max_bend + 1e-12)
 }
 
 /// Candidates that replace the over-limit corner k (turning `t`) by bends within the limit;
@@ -567,7 +635,7 @@ fn fix_over_limit(w: &Work, cs: &[Corner], k: usize, t: f64, p: &Params) -> Opti
             continue;
         }
         let dev = (lo..hi)
-            .map(|j| span_deviation(w, &trial, j, p.r).0)
+            .map(|j| span_deviation(w, &trial, j, p.r).dev)
             .fold(0.0, f64::max);
         if best.as_ref().is_none_or(|b| dev < b.0) {
             best = Some((dev, trial));
@@ -654,9 +722,36 @@ fn fillet(pa: &Point3, pc: &Point3, pb: &Point3, r: f64) -> Option<Arc> {
     })
 }
 
-/// Deviation of span (cs[k], cs[k+1]); returns (deviation, W index of the worst target sample,
-/// the worst target sample's distance).
-fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> (f64, usize, f64) {
+/// How the wire fits the target over one span.
+#[derive(Debug, Clone, Copy)]
+struct SpanFit {
+    /// Largest distance, both ways.
+    dev: f64,
+    /// W index of the worst target sample.
+    worst_i: usize,
+    /// Largest distance minus the allowance there ([`Work::allow`]).
+    excess: f64,
+    /// W index where the excess is largest, and the distance there.
+    excess_i: usize,
+    excess_d: f64,
+}
+
+impl SpanFit {
+    /// Count a sample at distance `d` that stands for W index `i`.
+    fn add(&mut self, w: &Work, d: f64, i: usize) {
+        self.dev = self.dev.max(d);
+        let e = d - w.allow[i];
+        if e > self.excess {
+            (self.excess, self.excess_i, self.excess_d) = (e, i, d);
+        }
+    }
+}
+
+/// The fit of span (cs[k], cs[k+1]): (a) the distance from each target sample of the stretch
+/// to the bent wire (both arcs and the straight), (b) from wire samples every h to the target
+/// near the stretch; each judged against the allowance of the W sample it stands for (an arc's
+/// samples stand for its corner, the straight's for the W sample at the same fraction).
+fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> SpanFit {
     let (pa, pb) = (cs[k].pos(w), cs[k + 1].pos(w));
     let (a, b) = (cs[k].i, cs[k + 1].i);
     let arc_a = (k > 0)
@@ -668,8 +763,14 @@ fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> (f64, usize, f64
     // The straight between tangent points (corner points where there is no arc).
     let s0 = arc_a.map_or(pa, |c| c.point(c.th));
     let s1 = arc_b.map_or(pb, |c| c.point(0.0));
-    // (a) Target samples of this stretch to the bent wire (both arcs and the straight).
-    let mut worst = (0.0f64, a);
+    let mut fit = SpanFit {
+        dev: 0.0,
+        worst_i: a,
+        excess: f64::NEG_INFINITY,
+        excess_i: a,
+        excess_d: 0.0,
+    };
+    // (a) Target samples of this stretch to the bent wire.
     for i in a..=b {
         let q = &w.pts[i];
         let mut d = point_segment_distance(q, &s0, &s1);
@@ -679,27 +780,34 @@ fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> (f64, usize, f64
         if let Some(c) = &arc_b {
             d = d.min(c.distance(q));
         }
-        if d > worst.0 {
-            worst = (d, i);
+        if d > fit.dev {
+            fit.worst_i = i;
         }
+        fit.add(w, d, i);
     }
     // (b) Wire samples every h (second half of arc a, the straight, first half of arc b) to
-    // the target near this stretch.
-    let mut samples: Vec<Point3> = Vec::new();
-    let arc_samples = |c: &Arc, u0: f64, u1: f64, out: &mut Vec<Point3>| {
+    // the target near this stretch, each with the W index it stands for.
+    let mut samples: Vec<(Point3, usize)> = Vec::new();
+    let arc_samples = |c: &Arc, u0: f64, u1: f64, i: usize, out: &mut Vec<(Point3, usize)>| {
         let n = ((u1 - u0) * c.r / w.h).ceil().max(1.0) as usize;
-        out.extend((0..=n).map(|q| c.point(u0 + (u1 - u0) * q as f64 / n as f64)));
+        out.extend((0..=n).map(|q| (c.point(u0 + (u1 - u0) * q as f64 / n as f64), i)));
     };
     if let Some(c) = &arc_a {
-        arc_samples(c, 0.5 * c.th, c.th, &mut samples);
+        arc_samples(c, 0.5 * c.th, c.th, a, &mut samples);
     }
     // (Next to a corner turning almost 180° the tangent points run far off, R·tan(θ/2); such a
     // wire is far from the target anyway, and a bounded number of samples says so.)
     let len = (s1 - s0).norm();
     let n = (len / w.h).ceil().clamp(1.0, 100_000.0) as usize;
-    samples.extend((0..=n).map(|q| s0 + (s1 - s0) * (q as f64 / n as f64)));
+    samples.extend((0..=n).map(|q| {
+        let f = q as f64 / n as f64;
+        (
+            s0 + (s1 - s0) * f,
+            a + ((b - a) as f64 * f).round() as usize,
+        )
+    }));
     if let Some(c) = &arc_b {
-        arc_samples(c, 0.0, 0.5 * c.th, &mut samples);
+        arc_samples(c, 0.0, 0.5 * c.th, b, &mut samples);
     }
     let reach = |c: &Option<Arc>| c.map_or(0.0, |c| setback(c.r, c.th) + c.r);
     let lo_s = w.s[a] - reach(&arc_a) - 2.0 * w.h;
@@ -707,14 +815,13 @@ fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> (f64, usize, f64
     let ts = &w.target_s;
     let lo = ts.partition_point(|&v| v < lo_s).saturating_sub(1);
     let hi = (ts.partition_point(|&v| v <= hi_s) + 1).min(ts.len());
-    let mut back = 0.0f64;
-    for x in &samples {
-        back = back.max(w.target_distance(x, lo, hi));
+    for (x, i) in &samples {
+        fit.add(w, w.target_distance(x, lo, hi), *i);
     }
-    (worst.0.max(back), worst.1, worst.0)
+    fit
 }
 
-/// A span in the refinement queue, largest deviation first.
+/// A span in the refinement queue, largest excess over its allowance first.
 #[derive(PartialEq)]
 struct Queued {
     dev: f64,
@@ -739,13 +846,14 @@ impl Ord for Queued {
     }
 }
 
-/// Step 4: split the worst spans while it helps and stays legal.
+/// Step 4: split the spans farthest past their allowance ([`SpanFit::excess`]: tolerance +
+/// the die's rounding there, which no corner can remove) while it helps and stays legal.
 fn refine(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
+    let excess = |cs: &[Corner], k: usize| span_deviation(w, cs, k, p.r).excess;
     let mut heap = BinaryHeap::new();
     for k in 0..cs.len() - 1 {
-        let (d, _, _) = span_deviation(w, cs, k, p.r);
         heap.push(Queued {
-            dev: d,
+            dev: excess(cs, k),
             a: cs[k].i,
             b: cs[k + 1].i,
         });
@@ -754,7 +862,7 @@ fn refine(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
     let mut iters = 0;
     while let Some(q) = heap.pop() {
         iters += 1;
-        if iters > cap || q.dev <= p.tol {
+        if iters > cap || q.dev <= 0.0 {
             break;
         }
         // Still a span of the current corners (with samples inside to split at)?
@@ -768,20 +876,22 @@ fn refine(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
         else {
             continue;
         };
-        let (dev, worst_i, _) = span_deviation(w, cs, k, p.r);
-        if (dev - q.dev).abs() > 1e-12 {
-            heap.push(Queued { dev, ..q });
+        let fit = span_deviation(w, cs, k, p.r);
+        if (fit.excess - q.dev).abs() > 1e-12 {
+            heap.push(Queued {
+                dev: fit.excess,
+                ..q
+            });
             continue;
         }
         // Accept a split when both halves beat the span and the neighbouring spans (whose end
         // arcs change) get no worse than they were or than the halves.
         let lo = k.saturating_sub(1);
-        let old_prev = (k > 0).then(|| span_deviation(w, cs, k - 1, p.r).0);
-        let old_next = (k + 2 < cs.len()).then(|| span_deviation(w, cs, k + 1, p.r).0);
+        let old_prev = (k > 0).then(|| excess(cs, k - 1));
+        let old_next = (k + 2 < cs.len()).then(|| excess(cs, k + 1));
         let mid = nearest_index(&w.s, 0.5 * (w.s[q.a] + w.s[q.b]), q.a, q.b);
         let mut tried = Vec::new();
-        let mut done = false;
-        for cand in [worst_i, mid] {
+        for cand in [fit.excess_i, fit.worst_i, mid] {
             if cand <= q.a || cand >= q.b || tried.contains(&cand) {
                 continue;
             }
@@ -791,46 +901,41 @@ fn refine(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
             if !legal_around(w, &trial, k, k + 2, p) {
                 continue;
             }
-            let halves = span_deviation(w, &trial, k, p.r)
-                .0
-                .max(span_deviation(w, &trial, k + 1, p.r).0);
-            let ok_prev = old_prev
-                .is_none_or(|o| span_deviation(w, &trial, k - 1, p.r).0 <= o.max(halves) + 1e-12);
-            let ok_next = old_next
-                .is_none_or(|o| span_deviation(w, &trial, k + 2, p.r).0 <= o.max(halves) + 1e-12);
-            if halves < dev - 1e-9 && ok_prev && ok_next {
+            let halves = excess(&trial, k).max(excess(&trial, k + 1));
+            let ok_prev = old_prev.is_none_or(|o| excess(&trial, k - 1) <= o.max(halves) + 1e-12);
+            let ok_next = old_next.is_none_or(|o| excess(&trial, k + 2) <= o.max(halves) + 1e-12);
+            if halves < fit.excess - 1e-9 && ok_prev && ok_next {
                 *cs = trial;
                 for j in lo..(k + 3).min(cs.len() - 1) {
-                    let (d, _, _) = span_deviation(w, cs, j, p.r);
                     heap.push(Queued {
-                        dev: d,
+                        dev: excess(cs, j),
                         a: cs[j].i,
                         b: cs[j + 1].i,
                     });
                 }
-                done = true;
                 break;
             }
         }
-        let _ = done;
     }
 }
 
-/// Discretise `target` (mm, deduplicated, ≥ 2 points) into a corner polyline.
-pub(crate) fn discretize(target: &[Point3], p: &Params) -> Discretized {
-    let (w, cs, limited) = corners_of(target, p);
-    let (deviation, worst_s) = measure(&w, &cs, p.r);
+/// Discretise `target` (mm, deduplicated, ≥ 2 points) into a corner polyline, keeping the
+/// target vertices `anchors` (junctions) as corners where the limits allow: the bent wire then
+/// passes a junction in a straight exactly, and at a corner within the die's rounding.
+pub(crate) fn discretize(target: &[Point3], anchors: &[usize], p: &Params) -> Discretized {
+    let (w, cs) = corners_of(target, anchors, p);
+    let fit = measure(&w, &cs, p, None);
     Discretized {
         corners: cs.iter().map(|c| c.pos(&w)).collect(),
-        deviation,
-        worst_s,
-        limited,
+        deviation: fit.deviation,
+        corner_s: cs.iter().map(|c| w.s[c.i]).collect(),
+        miss: fit.miss,
     }
 }
 
 /// Steps 1–4: the working polyline of `target` and the corners placed on it.
-fn corners_of<'a>(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<Corner>, bool) {
-    let (w, idx) = Work::new(target, p);
+fn corners_of<'a>(target: &'a [Point3], anchors: &[usize], p: &Params) -> (Work<'a>, Vec<Corner>) {
+    let (w, idx) = Work::new(target, anchors, p);
     let mut cs: Vec<Corner> = idx.into_iter().map(Corner::at).collect();
     // Drop corners where the wire does not turn (e.g. pitch points on straight stretches).
     let th = angles(&w, &cs);
@@ -839,12 +944,12 @@ fn corners_of<'a>(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<Corner>, b
         .map(|k| cs[k])
         .collect();
     cs = keep;
-    let mut limited = enforce(&w, &mut cs, p);
+    enforce(&w, &mut cs, p);
     if p.refine {
         refine(&w, &mut cs, p);
-        limited |= enforce(&w, &mut cs, p);
+        enforce(&w, &mut cs, p);
     }
-    (w, cs, limited)
+    (w, cs)
 }
 
 /// Discretise a smoothed stand-in for `target` and measure the wire against `target` itself.
@@ -858,26 +963,51 @@ fn corners_of<'a>(target: &'a [Point3], p: &Params) -> (Work<'a>, Vec<Corner>, b
 /// * Smooth: S_i = Σ_j g(j − i)·P_j / Σ_j g(j − i), g(x) = exp(−(x·e)² / 2σ²) for |x·e| ≤ 3σ,
 ///   with the points past each end reflected through it (P_{−j} = 2P_0 − P_j), which keeps
 ///   the ends fixed (S_0 = P_0) and the end tangents.
+/// * Pin the anchors (junctions): S passes through each anchor's target vertex ([`pin`]), and
+///   the anchor stays a corner of the stand-in.
 /// * Discretise S; each corner, at arclength u on S inside S's segment j, stands for the
 ///   target at arclength (j + frac)·e, and is anchored there (off the target) for the
 ///   deviation, which is measured against the original target exactly as in step 6.
-pub(crate) fn discretize_smoothed(target: &[Point3], p: &Params, sigma: f64) -> Discretized {
-    let (w0, _) = Work::new(target, p);
+pub(crate) fn discretize_smoothed(
+    target: &[Point3],
+    anchors: &[usize],
+    p: &Params,
+    sigma: f64,
+) -> Discretized {
+    let (w0, _) = Work::new(target, anchors, p);
     let (pts, e) = resample_uniform(&w0, sigma);
-    let smooth = gaussian_smooth(&pts, sigma, e);
-    let (smooth, kept) = chord_points(&smooth, p.tol / 50.0);
+    let mut smooth = gaussian_smooth(&pts, sigma, e);
+    // The uniform sample nearest each anchor, pinned to the anchor's vertex.
+    let last = smooth.len() - 1;
+    // (With the ends, which stay where they are.)
+    let pins: Vec<(usize, Point3)> = anchors
+        .iter()
+        .filter(|&&a| a < target.len())
+        .map(|&a| {
+            let j = ((w0.target_s[a] / e).round() as usize).min(last);
+            (j, target[a])
+        })
+        .chain([(0, pts[0]), (last, pts[last])])
+        .collect();
+    pin(&mut smooth, &pins, 0.5 * sigma, e);
+    let pinned: Vec<usize> = pins.iter().map(|q| q.0).collect();
+    let (smooth, kept) = chord_points(&smooth, &pinned, p.tol / 50.0);
     if smooth.len() < 2 {
-        return discretize(target, p);
+        return discretize(target, anchors, p);
     }
-    let (ws, cs, limited) = corners_of(&smooth, p);
+    let smooth_anchors: Vec<usize> = pinned
+        .iter()
+        .filter_map(|j| kept.binary_search(j).ok())
+        .collect();
+    let (ws, cs) = corners_of(&smooth, &smooth_anchors, p);
     let corners: Vec<Point3> = cs.iter().map(|c| c.pos(&ws)).collect();
     let anchored = anchor_corners(&w0, &ws, &cs, &corners, &kept, e);
-    let (deviation, worst_s) = measure(&w0, &anchored, p.r);
+    let fit = measure(&w0, &anchored, p, Some(sigma));
     Discretized {
         corners,
-        deviation,
-        worst_s,
-        limited,
+        deviation: fit.deviation,
+        corner_s: anchored.iter().map(|c| w0.s[c.i]).collect(),
+        miss: fit.miss,
     }
 }
 
@@ -950,11 +1080,37 @@ fn gaussian_smooth(pts: &[Point3], sigma: f64, e: f64) -> Vec<Point3> {
     smooth
 }
 
-/// Keep the points a chord error of `eps` needs (and no coincident ones), remembering
-/// which uniform sample each kept point is: the smoothed curve is dense and smooth.
-fn chord_points(smooth: &[Point3], eps: f64) -> (Vec<Point3>, Vec<usize>) {
+/// Bend the smoothed samples S (spacing `e`) through the pins (sample j → point T): add to S a
+/// Gaussian bump of scale `width` per pin, S'_i = S_i + Σ_a c_a·exp(−((i − j_a)·e)² / 2·width²),
+/// with the c_a from a few Gauss–Seidel sweeps of S'_{j_a} = T_a (the bumps' overlaps are the
+/// system's off-diagonal terms), then set S'_{j_a} = T_a exactly. The ends are already exact.
+fn pin(smooth: &mut [Point3], pins: &[(usize, Point3)], width: f64, e: f64) {
+    let n = smooth.len();
+    let half = ((3.0 * width / e).ceil() as usize).max(1);
+    for _ in 0..4 {
+        for &(j, t) in pins {
+            let c = t - smooth[j];
+            let (lo, hi) = (j.saturating_sub(half), (j + half).min(n - 1));
+            for (i, q) in smooth.iter_mut().enumerate().take(hi + 1).skip(lo) {
+                let x = (i as f64 - j as f64) * e;
+                *q += c * (-(x * x) / (2.0 * width * width)).exp();
+            }
+        }
+    }
+    for &(j, t) in pins {
+        smooth[j] = t;
+    }
+}
+
+/// Keep the points a chord error of `eps` needs, and the samples `keep` (no coincident ones),
+/// remembering which uniform sample each kept point is: the smoothed curve is dense and smooth.
+fn chord_points(smooth: &[Point3], keep: &[usize], eps: f64) -> (Vec<Point3>, Vec<usize>) {
     let mut kept: Vec<usize> = Vec::with_capacity(smooth.len());
-    for j in simplify(smooth, eps) {
+    let mut wanted = simplify(smooth, eps);
+    wanted.extend(keep.iter().filter(|&&j| j < smooth.len()));
+    wanted.sort_unstable();
+    wanted.dedup();
+    for j in wanted {
         if kept
             .last()
             .is_none_or(|&k| (smooth[j] - smooth[k]).norm() > 1e-9)
@@ -1035,16 +1191,91 @@ fn simplify(pts: &[Point3], eps: f64) -> Vec<usize> {
     (0..n).filter(|&i| keep[i]).collect()
 }
 
-/// Step 6 over all spans: (deviation, arclength of the worst span's start).
-fn measure(w: &Work, cs: &[Corner], r: f64) -> (f64, f64) {
-    let mut best = (0.0, 0.0);
+/// Step 6 over all spans.
+struct Fit {
+    /// Largest distance, both ways.
+    deviation: f64,
+    /// The place farthest past its allowance.
+    miss: Miss,
+}
+
+/// Step 6 over all spans: the deviation, where it is worst, and the place farthest past what
+/// the die can do there with why (`smoothed`: the scale of the stand-in the corners are on).
+fn measure(w: &Work, cs: &[Corner], p: &Params, smoothed: Option<f64>) -> Fit {
+    let mut fit = Fit {
+        deviation: 0.0,
+        miss: Miss {
+            excess: f64::NEG_INFINITY,
+            distance: 0.0,
+            rounding: 0.0,
+            s: 0.0,
+            span: 0,
+            spans_over: 0,
+            cause: Cause::Tight {
+                radius: f64::INFINITY,
+            },
+        },
+    };
     for k in 0..cs.len() - 1 {
-        let (d, i, _) = span_deviation(w, cs, k, r);
-        if d > best.0 {
-            best = (d, w.s[i]);
+        let f = span_deviation(w, cs, k, p.r);
+        if f.dev > fit.deviation {
+            fit.deviation = f.dev;
+        }
+        fit.miss.spans_over += usize::from(f.excess > 0.0);
+        if f.excess > fit.miss.excess {
+            let m = &mut fit.miss;
+            (m.excess, m.distance, m.s, m.span) = (f.excess, f.excess_d, w.s[f.excess_i], k);
+            m.rounding = w.allow[f.excess_i] - p.tol;
         }
     }
-    best
+    fit.miss.cause = cause(w, cs, fit.miss.span, p, smoothed);
+    fit
+}
+
+/// What the planner can tell about why span k is past its allowance, in this order: the
+/// corners are on a smoothed stand-in; a target vertex of the span turns more than the largest
+/// bend; sharp target vertices inside the span are not corners (the minimum straight did not
+/// fit between them); refinement was off (the pitch); else no legal split was left. The radius
+/// of curvature is the span's target length over the target's turning inside it.
+fn cause(w: &Work, cs: &[Corner], k: usize, p: &Params, smoothed: Option<f64>) -> Cause {
+    if let Some(sigma) = smoothed {
+        return Cause::Smoothed { sigma };
+    }
+    let (sa, sb) = (w.s[cs[k].i], w.s[cs[k + 1].i]);
+    let near = |v: &&Rounded| v.s >= sa - v.reach - w.h && v.s <= sb + v.reach + w.h;
+    if let Some(v) = w
+        .rounded
+        .iter()
+        .filter(near)
+        .filter(|v| v.turn > p.max_bend + 1e-9)
+        .max_by(|a, b| a.turn.total_cmp(&b.turn))
+    {
+        return Cause::MaxBend { turn: v.turn };
+    }
+    let eps = 0.5 * w.h;
+    let inside = || {
+        w.rounded
+            .iter()
+            .filter(|v| v.s > sa + eps && v.s < sb - eps)
+    };
+    let turns = inside().filter(|v| v.turn >= p.sharp).count();
+    if turns > 0 {
+        return Cause::Crowded { turns };
+    }
+    let turning: f64 = inside().map(|v| v.turn).sum();
+    let radius = if turning > 1e-9 {
+        (sb - sa) / turning
+    } else {
+        f64::INFINITY
+    };
+    if p.refine {
+        Cause::Tight { radius }
+    } else {
+        Cause::Coarse {
+            pitch: p.pitch,
+            radius,
+        }
+    }
 }
 
 /// Deviation between the wire bent through `corners` (fillets of radius `r`) and `target`,
@@ -1063,7 +1294,7 @@ pub(crate) fn deviation_of(target: &[Point3], corners: &[Point3], r: f64, tol: f
         split_first: true,
     };
     // Every target vertex is a key, so the corners are found as W indices.
-    let (w, _) = Work::new(target, &p);
+    let (w, _) = Work::new(target, &[], &p);
     let mut cs = Vec::new();
     let mut from = 0;
     for c in corners {
@@ -1073,7 +1304,7 @@ pub(crate) fn deviation_of(target: &[Point3], corners: &[Point3], r: f64, tol: f
         cs.push(Corner::at(i));
         from = i;
     }
-    measure(&w, &cs, r).0
+    measure(&w, &cs, &p, None).deviation
 }
 
 #[cfg(test)]
@@ -1119,7 +1350,7 @@ mod tests {
         let t = hairpin();
         let p = params(2.8);
         for split_first in [true, false] {
-            let d = discretize(&t, &Params { split_first, ..p });
+            let d = discretize(&t, &[], &Params { split_first, ..p });
             let len = crate::geom::polyline_length(&d.corners);
             if split_first {
                 assert!(len > 110.0, "wire through the corners {len} mm of 123");
@@ -1150,13 +1381,13 @@ mod tests {
         }
         let t = pts(&v);
         let p = params(2.8);
-        let d = discretize_smoothed(&t, &p, 7.6);
+        let d = discretize_smoothed(&t, &[], &p, 7.6);
         assert!(d.deviation > 1.5, "{}", d.deviation);
         assert_eq!(d.corners[0], t[0]);
         assert_eq!(*d.corners.last().unwrap(), *t.last().unwrap());
         // On a straight line the stand-in is the line itself.
         let line = pts(&[[0.0, 0.0, 0.0], [50.0, 0.0, 0.0], [100.0, 0.0, 0.0]]);
-        let d = discretize_smoothed(&line, &p, 7.6);
+        let d = discretize_smoothed(&line, &[], &p, 7.6);
         assert!(d.deviation < 1e-6, "{}", d.deviation);
         assert_eq!(d.corners.len(), 2);
     }
@@ -1177,7 +1408,7 @@ mod tests {
             v.push(p);
         }
         let t = dedup(&v, 1e-9);
-        let (w, _) = Work::new(&t, &params(2.8));
+        let (w, _) = Work::new(&t, &[], &params(2.8));
         assert!(w.runs.len() > 10);
         for _ in 0..200 {
             let x = Point3::new(
@@ -1208,16 +1439,22 @@ mod tests {
             [30.0, 30.0, 30.0],
             [60.0, 30.0, 30.0],
         ]);
-        let d = discretize(&t, &params(2.8));
+        let d = discretize(&t, &[], &params(2.8));
         assert_eq!(d.corners, t);
         // A 90° corner rounded with R: the vertex is R·(sec 45° − 1) from the arc.
         let want = 2.8 * (2f64.sqrt() - 1.0);
+        // That is what the die allows there, exactly, on top of the tolerance; and so the wire
+        // is nowhere past its allowance.
+        let (w, _) = Work::new(&t, &[], &params(2.8));
+        let at_corner = w.pts.iter().position(|q| *q == t[1]).unwrap();
+        assert!((w.allow[at_corner] - (0.5 + want)).abs() < 1e-12);
+        assert!(d.miss.excess <= 0.0, "{:?}", d.miss);
         assert!(
             (d.deviation - want).abs() < 0.01,
             "{} vs {want}",
             d.deviation
         );
-        let d0 = discretize(&t, &params(0.0));
+        let d0 = discretize(&t, &[], &params(0.0));
         assert!(d0.deviation < 1e-9);
     }
 
@@ -1230,7 +1467,7 @@ mod tests {
                 Point3::new(40.0 * a.cos(), 40.0 * a.sin(), 0.0)
             })
             .collect();
-        let d = discretize(&t, &params(2.8));
+        let d = discretize(&t, &[], &params(2.8));
         assert!(d.deviation <= 0.5, "{}", d.deviation);
         // Half circle of length 125.7 at pitch 6: 21 pieces.
         assert_eq!(d.corners.len(), 22);
@@ -1254,7 +1491,7 @@ mod tests {
             [40.0 + 40.0 * a.cos(), 40.0 * a.sin(), 0.0],
         ]);
         let p = params(2.8);
-        let d = discretize(&t, &p);
+        let d = discretize(&t, &[], &p);
         assert!(d.corners.len() >= 4, "{:?}", d.corners);
         let c = &d.corners;
         for k in 1..c.len() - 1 {
@@ -1273,7 +1510,7 @@ mod tests {
             [0.0, 1.0, 0.0],
         ]);
         let p = params(0.5);
-        let d = discretize(&t, &p);
+        let d = discretize(&t, &[], &p);
         assert!(d.deviation > 0.99, "{}", d.deviation);
         let c = &d.corners;
         for k in 1..c.len() - 2 {

@@ -4,12 +4,14 @@
 //! The bending frame is documented once, in [`frame`]. The stage is [`plan()`].
 
 pub mod clearance;
+pub(crate) mod developed;
 pub(crate) mod discretize;
 pub(crate) mod error;
 pub mod frame;
 pub(crate) mod limits;
 pub mod plan;
 pub(crate) mod planner;
+pub(crate) mod rounding;
 pub(crate) mod steps;
 
 pub use error::{PlanError, Violation};

@@ -57,6 +57,10 @@ pub struct Joint {
     pub s_mm: f64,
     /// Position in mm, in the model's frame (scaled).
     pub point_mm: [f64; 3],
+    /// Where the joint lies along the bent wire: mm of straights and arcs from the first-fed
+    /// end (the developed position of `s_mm`, [`crate::bend::developed`]); absent in older plans.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wire_s_mm: Option<f64>,
 }
 
 /// The plan of one wire.
@@ -157,8 +161,11 @@ fn push_wire(o: &mut String, w: &WirePlan) {
     });
     push_array(o, "steps", steps, false);
     let joints = w.joints.iter().map(|j| {
+        let along = j.wire_s_mm.map_or(String::new(), |u| {
+            format!(", \"wire_s_mm\": {}", fixed(u, 4))
+        });
         format!(
-            "{{\"node\": {}, \"s_mm\": {}, \"point_mm\": {}}}",
+            "{{\"node\": {}, \"s_mm\": {}, \"point_mm\": {}{along}}}",
             j.node,
             fixed(j.s_mm, 4),
             point(&j.point_mm)
@@ -380,6 +387,7 @@ mod tests {
                     node: 4,
                     s_mm: 12.5,
                     point_mm: [1.0, 2.0, 3.0],
+                    wire_s_mm: Some(11.9),
                 }],
             }],
         }

@@ -134,6 +134,11 @@ fn print_summary(made: &Kit, load_s: f64, dest: &Path) {
         r.violations
     );
     println!(
+        "junctions  {} joint points, gap median {:.3} mm, worst {:.3} mm (formed wire vs target); \
+         {} wire(s) past what the die can do",
+        r.junctions.joints, r.junctions.median_gap_mm, r.junctions.worst_gap_mm, r.wires_past_die
+    );
+    println!(
         "silhouette IoU {:.3} ± {:.3} (6 views)",
         r.eval.iou_mean, r.eval.iou_std
     );

@@ -128,6 +128,9 @@ pub struct WireProgram {
     pub collisions: usize,
     /// Machine limits the simulation saw broken.
     pub violations: usize,
+    /// The gap at each joint of the wire: the formed wire's distance from the joint's target
+    /// point after the wire's own rigid placement, mm ([`crate::machine::sim::JunctionGap`]).
+    pub junction_gaps_mm: Vec<f64>,
 }
 
 /// Every artefact of a kit, in memory.
@@ -273,6 +276,7 @@ fn programs(plan: &BendPlan, profile: &Profile) -> Result<Vec<WireProgram>, KitE
             deviation_mm: cmp.deviation_mm,
             collisions: run.collisions.len(),
             violations: run.violations.len(),
+            junction_gaps_mm: cmp.junction_gaps.iter().map(|g| g.gap_mm).collect(),
         });
     }
     Ok(out)

@@ -26,6 +26,43 @@ pub struct Simulation {
     pub collisions: usize,
     /// Limit violations over all wires.
     pub violations: usize,
+    /// How well the formed wires meet at their joints ([`JunctionFit`]).
+    pub junctions: JunctionFit,
+}
+
+/// The gaps at every joint of every wire: each wire's formed point at a joint against the
+/// joint's target point, after the wire's own rigid placement (`simulation.json` lists each).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JunctionFit {
+    /// Joint points measured (a junction of two wires counts once on each).
+    pub joints: usize,
+    /// Median gap, mm (0 without joints).
+    pub median_gap_mm: f64,
+    /// Largest gap, mm (0 without joints).
+    pub worst_gap_mm: f64,
+}
+
+impl JunctionFit {
+    /// The median and largest of every program's junction gaps (the median of an even count
+    /// is the mean of the middle two).
+    pub fn of(programs: &[WireProgram]) -> JunctionFit {
+        let mut g: Vec<f64> = programs
+            .iter()
+            .flat_map(|p| p.junction_gaps_mm.iter().copied())
+            .collect();
+        g.sort_by(f64::total_cmp);
+        let n = g.len();
+        let median = match n {
+            0 => 0.0,
+            _ if n % 2 == 1 => g[n / 2],
+            _ => 0.5 * (g[n / 2 - 1] + g[n / 2]),
+        };
+        JunctionFit {
+            joints: n,
+            median_gap_mm: round_to(median, 4),
+            worst_gap_mm: round_to(g.last().copied().unwrap_or(0.0), 4),
+        }
+    }
 }
 
 impl Simulation {
@@ -38,6 +75,7 @@ impl Simulation {
             max_deviation_mm: round_to(max_deviation(programs), 4),
             collisions: programs.iter().map(|p| p.collisions).sum(),
             violations: programs.iter().map(|p| p.violations).sum(),
+            junctions: JunctionFit::of(programs),
         }
     }
 }
@@ -99,6 +137,10 @@ pub struct KitReport {
     pub collisions: usize,
     /// Limit violations in the simulation.
     pub violations: usize,
+    /// How well the formed wires meet at their joints, in the simulation.
+    pub junctions: JunctionFit,
+    /// Wires whose plan warns that the deviation is past what the die can do somewhere.
+    pub wires_past_die: usize,
     /// Plan warnings, each prefixed with its 1-based wire number.
     pub warnings: Vec<String>,
     /// The silhouette evaluation.
@@ -142,6 +184,15 @@ impl KitReport {
             max_simulated_deviation_mm: simulation.max_deviation_mm,
             collisions: simulation.collisions,
             violations: simulation.violations,
+            junctions: simulation.junctions,
+            wires_past_die: wires
+                .iter()
+                .filter(|w| {
+                    w.warnings
+                        .iter()
+                        .any(|m| m.contains(crate::bend::rounding::PAST_DIE))
+                })
+                .count(),
             warnings: warnings(plan),
             eval: eval.clone(),
             files: files(wires.len(), sheets),

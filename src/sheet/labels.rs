@@ -199,6 +199,7 @@ mod tests {
             node,
             s_mm: s,
             point_mm: [s, 0.0, 0.0],
+            wire_s_mm: None,
         };
         let plan = BendPlan {
             version: 1,

@@ -124,6 +124,7 @@ pub fn plan(wires: Vec<WirePlan>) -> BendPlan {
                     node: ids[&key(p)],
                     s_mm: s,
                     point_mm: *p,
+                    wire_s_mm: None,
                 });
             }
         }

@@ -6,12 +6,14 @@
 //! message: what it could not do), in the order the steps run.
 
 use super::{Ctx, Piece, Planned};
+use crate::bend::developed::Developed;
 use crate::bend::discretize::{
-    arclength, dedup, discretize, discretize_smoothed, Discretized, Params,
+    arclength, dedup_map, discretize, discretize_smoothed, Cause, Discretized, Params,
 };
 use crate::bend::frame::arc_length;
 use crate::bend::limits::MachineLimits;
 use crate::bend::plan::{round_to, Joint, StartFrame, Step, WirePlan};
+use crate::bend::rounding::PAST_DIE;
 use crate::bend::steps::{start_frame, steps, RollRule};
 use crate::geom::{best_fit_plane, Point3, Vec3};
 
@@ -23,8 +25,10 @@ pub(super) fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
     let lim = ctx.limits;
     let mut warnings = piece.warnings.clone();
     let mut violations: Violations = Vec::new();
-    let (target, extra_dev) = planar_target(lim, ctx.opts.tolerance_mm, piece, &mut violations);
-    let d = discretize_best(ctx, &target);
+    let (target, index, extra_dev) =
+        planar_target(lim, ctx.opts.tolerance_mm, piece, &mut violations);
+    let anchors: Vec<usize> = joint_nodes(ctx, piece).map(|(_, i)| index[i]).collect();
+    let d = discretize_best(ctx, &target, &anchors);
     let (mut st, roll_violation) = roll_steps(lim, &d.corners, &mut warnings, &mut violations);
     if !lim.can_rotate {
         check_no_roll(lim, &mut st, &mut violations);
@@ -32,25 +36,33 @@ pub(super) fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
     compensate_springback(lim, &mut st, &mut warnings);
     check_step_limits(lim, &st, &mut violations);
     let lengths = lengths(lim, &st, d.deviation + extra_dev, &mut violations);
-    fit_warnings(ctx, &d, &target, &lengths, &mut warnings);
+    let developed = Developed::new(&d.corners, &d.corner_s, lim.die_radius_mm);
+    let place = Place {
+        d: &d,
+        developed: &developed,
+        extra_dev,
+    };
+    fit_warnings(ctx, &place, &target, &lengths, &mut warnings);
+    let target_s = arclength(&target);
+    let joints = joints(ctx, piece, |i| developed.at(target_s[index[i]]));
     Planned {
-        wire: wire_plan(ctx, piece, &d, &st, &lengths, warnings),
+        wire: wire_plan(ctx, piece, &d, &st, &lengths, warnings, joints),
         violations,
         roll_violation,
     }
 }
 
-/// The target polyline in mm, exact repeats dropped, and how far it was moved. A machine
-/// without a roll axis bends the wire in its best-fit plane: the target is projected onto it
-/// when every point is within the tolerance of it (and moved by up to that offset), and is a
-/// violation otherwise.
+/// The target polyline in mm, exact repeats dropped, the target index of each piece point, and
+/// how far it was moved. A machine without a roll axis bends the wire in its best-fit plane:
+/// the target is projected onto it when every point is within the tolerance of it (and moved
+/// by up to that offset), and is a violation otherwise.
 fn planar_target(
     lim: &MachineLimits,
     tol: f64,
     piece: &Piece,
     violations: &mut Violations,
-) -> (Vec<Point3>, f64) {
-    let mut target = dedup(&piece.points, 1e-9);
+) -> (Vec<Point3>, Vec<usize>, f64) {
+    let (mut target, mut index) = dedup_map(&piece.points, 1e-9);
     let mut extra_dev = 0.0;
     // A machine without a roll axis: bend the wire in its best-fit plane.
     if !lim.can_rotate {
@@ -70,11 +82,13 @@ fn planar_target(
             for p in &mut target {
                 *p -= nrm * (*p - c).dot(&nrm);
             }
-            target = dedup(&target, 1e-9);
+            let (projected, again) = dedup_map(&target, 1e-9);
+            target = projected;
+            index = index.iter().map(|&i| again[i]).collect();
             extra_dev = off;
         }
     }
-    (target, extra_dev)
+    (target, index, extra_dev)
 }
 
 /// Discretise with the sharp target vertices kept as corners. When that is not within the
@@ -83,7 +97,11 @@ fn planar_target(
 /// ℓ = s_min + 2R is about the shortest stretch holding two bends. Keep the result with the
 /// fewest bends over the limit, then the smallest deviation (all measured against the
 /// target itself).
-fn discretize_best(ctx: &Ctx, target: &[Point3]) -> Discretized {
+///
+/// Judged by the excess over what the die can do ([`Discretized::miss`]), not the raw
+/// deviation: the die's rounding of sharp corners is the same for every candidate.
+/// `anchors` (target indices of junctions) stay corners ([`discretize`]).
+fn discretize_best(ctx: &Ctx, target: &[Point3], anchors: &[usize]) -> Discretized {
     let lim = ctx.limits;
     let over = |d: &Discretized| {
         d.corners
@@ -94,8 +112,8 @@ fn discretize_best(ctx: &Ctx, target: &[Point3]) -> Discretized {
             })
             .count()
     };
-    let mut best = discretize(target, &ctx.params);
-    if over(&best) > 0 || best.deviation > ctx.opts.tolerance_mm {
+    let mut best = discretize(target, anchors, &ctx.params);
+    if over(&best) > 0 || best.miss.excess > 0.0 {
         let ell = lim.min_straight_mm + 2.0 * lim.die_radius_mm;
         let pitch_only = Params {
             sharp: std::f64::consts::PI,
@@ -106,17 +124,17 @@ fn discretize_best(ctx: &Ctx, target: &[Point3]) -> Discretized {
             ..ctx.params
         };
         let fallbacks = [
-            discretize(target, &remove_first),
-            discretize(target, &pitch_only),
+            discretize(target, anchors, &remove_first),
+            discretize(target, anchors, &pitch_only),
         ]
         .into_iter()
         .chain(
             [0.25, 0.5, 1.0]
                 .into_iter()
-                .map(|f| discretize_smoothed(target, &ctx.params, f * ell)),
+                .map(|f| discretize_smoothed(target, anchors, &ctx.params, f * ell)),
         );
         for cand in fallbacks {
-            if (over(&cand), cand.deviation) < (over(&best), best.deviation) {
+            if (over(&cand), cand.miss.excess) < (over(&best), best.miss.excess) {
                 best = cand;
             }
         }
@@ -298,33 +316,60 @@ fn lengths(
     }
 }
 
-/// Warnings on the fit: a deviation over the tolerance, and a wire much shorter than its path.
+/// The discretised wire and how to say where a place along its target lies on it.
+struct Place<'a> {
+    d: &'a Discretized,
+    developed: &'a Developed,
+    /// How far the target was moved onto a plane (no roll axis), mm.
+    extra_dev: f64,
+}
+
+impl Place<'_> {
+    /// The 1-based step whose bend is nearest the target arc length `s` (the first step for
+    /// the first straight, the last for the last).
+    fn step_near(&self, s: f64) -> usize {
+        let cs = &self.d.corner_s;
+        let j = (0..cs.len())
+            .min_by(|&a, &b| (cs[a] - s).abs().total_cmp(&(cs[b] - s).abs()))
+            .unwrap_or(0);
+        j.clamp(1, cs.len().saturating_sub(1).max(1))
+    }
+}
+
+/// Warnings on the fit: a place farther from the target than this die can come there
+/// (tolerance + the die's rounding of a sharp corner, [`crate::bend::rounding`]), saying how far
+/// past, where and why; and a wire much shorter than its path.
 fn fit_warnings(
     ctx: &Ctx,
-    d: &Discretized,
+    place: &Place,
     target: &[Point3],
     lengths: &Lengths,
     warnings: &mut Vec<String>,
 ) {
-    let lim = ctx.limits;
-    let (tol, r) = (ctx.opts.tolerance_mm, lim.die_radius_mm);
-    let (developed, deviation) = (lengths.developed, lengths.deviation);
-    if deviation > tol {
+    let tol = ctx.opts.tolerance_mm;
+    let m = &place.d.miss;
+    // The projection onto a plane moved the target by up to extra_dev more.
+    let excess = m.excess + place.extra_dev;
+    if excess > 0.0 {
+        let allowed = tol + m.rounding;
+        let more = if m.spans_over > 1 {
+            format!(" ({} places past it in all)", m.spans_over)
+        } else {
+            String::new()
+        };
         warnings.push(format!(
-            "deviation {deviation:.3} mm exceeds the tolerance {tol:.3} mm (worst near {:.1} mm \
-             along the wire): the die radius {r} mm, minimum straight {} mm and maximum bend {}° \
-             do not allow a closer fit{}",
-            d.worst_s,
-            lim.min_straight_mm,
-            lim.max_bend_deg,
-            if d.limited {
-                "; a corner over the maximum bend could not be split"
-            } else {
-                ""
-            }
+            "deviation {:.3} mm at {:.1} mm along the wire (near step {}) is {excess:.3} mm {PAST_DIE} \
+             there ({allowed:.3} mm: tolerance {tol:.3} + die rounding \
+             {:.3}){more}: {}",
+            m.distance + place.extra_dev,
+            place.developed.at(m.s),
+            place.step_near(m.s),
+            m.rounding,
+            why(ctx.limits, m.cause)
         ));
     }
     // A wire much shorter than its path lost turns the limits could not bend: say so.
+    let developed = lengths.developed;
     let path_len = crate::geom::polyline_length(target);
     if developed < 0.9 * path_len {
         warnings.push(format!(
@@ -334,17 +379,63 @@ fn fit_warnings(
     }
 }
 
-/// Joints: nodes on this piece that other paths (or this one again) also visit.
-fn joints(ctx: &Ctx, piece: &Piece) -> Vec<Joint> {
-    let s = arclength(&piece.points);
+/// The reason of a miss in words, with the machine's numbers.
+fn why(lim: &MachineLimits, cause: Cause) -> String {
+    let (r, smin, maxb) = (lim.die_radius_mm, lim.min_straight_mm, lim.max_bend_deg);
+    let radius = |x: f64| {
+        if x.is_finite() {
+            format!("radius about {x:.1} mm")
+        } else {
+            "no curvature of its own".to_string()
+        }
+    };
+    match cause {
+        Cause::MaxBend { turn } => format!(
+            "max bend limits the corner: the path turns {:.1}° here, more than the machine's \
+             {maxb}°, so the corner is split or cut",
+            turn.to_degrees()
+        ),
+        Cause::Crowded { turns } => format!(
+            "min straight forces the corners apart: {turns} sharp turn(s) of the path here are \
+             closer together than the {smin} mm straight plus setbacks (die radius {r} mm) the \
+             machine needs between bends"
+        ),
+        Cause::Coarse { pitch, radius: x } => format!(
+            "pitch too coarse for the curvature here ({}): corners every {pitch:.1} mm; use a \
+             smaller --pitch",
+            radius(x)
+        ),
+        Cause::Tight { radius: x } => format!(
+            "the planner found no legal place for another bend here (path {}): one more would \
+             leave a straight under the {smin} mm minimum (die radius {r} mm)",
+            radius(x)
+        ),
+        Cause::Smoothed { sigma } => format!(
+            "the path's turns crowd closer than the machine can bend (min straight {smin} mm, \
+             die radius {r} mm, max bend {maxb}°): the wire follows it smoothed over {sigma:.1} mm"
+        ),
+    }
+}
+
+/// The nodes of `piece` that other paths (or this one again) also visit: (node, point index).
+fn joint_nodes<'a>(ctx: &'a Ctx, piece: &'a Piece) -> impl Iterator<Item = (usize, usize)> + 'a {
     piece
         .nodes
         .iter()
+        .copied()
         .filter(|(id, _)| ctx.node_count.get(id).copied().unwrap_or(0) >= 2)
-        .map(|&(node, i)| Joint {
+}
+
+/// Joints: nodes on this piece that other paths (or this one again) also visit, each with its
+/// developed position `along(point index)` on the bent wire.
+fn joints(ctx: &Ctx, piece: &Piece, along: impl Fn(usize) -> f64) -> Vec<Joint> {
+    let s = arclength(&piece.points);
+    joint_nodes(ctx, piece)
+        .map(|(node, i)| Joint {
             node,
             s_mm: round_to(s[i], 4),
             point_mm: arr4(&piece.points[i]),
+            wire_s_mm: Some(round_to(along(i), 4)),
         })
         .collect()
 }
@@ -358,6 +449,7 @@ fn wire_plan(
     st: &[Step],
     lengths: &Lengths,
     warnings: Vec<String>,
+    joints: Vec<Joint>,
 ) -> WirePlan {
     let steps_out = st
         .iter()
@@ -384,7 +476,7 @@ fn wire_plan(
         deviation_mm: round_to(lengths.deviation, 4),
         warnings,
         steps: steps_out,
-        joints: joints(ctx, piece),
+        joints,
     }
 }
 

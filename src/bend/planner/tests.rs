@@ -80,12 +80,124 @@ fn chair_plan_matches_the_hand_worked_numbers() {
     // Springback a·θ + b = 1.06 · 90 + 2.
     assert_eq!(w.steps[0].commanded_bend_deg, 97.4);
     assert_eq!(w.steps[3].commanded_bend_deg, 0.0);
-    // The fillets leave each corner R·(√2 − 1) = 1.160 mm off: over the tolerance, said so.
+    // The fillets leave each corner R·(√2 − 1) = 1.160 mm off: over the tolerance, but that is
+    // the die's rounding of a sharp corner, not a miss, so no warning.
     assert!((w.deviation_mm - 1.1598).abs() < 0.01, "{}", w.deviation_mm);
-    assert!(w
-        .warnings
+    assert!(w.warnings.is_empty(), "{:?}", w.warnings);
+}
+
+#[test]
+fn a_square_whose_only_deviation_is_die_rounding_does_not_warn() {
+    let sq = [
+        [0.0, 0.0, 0.0],
+        [40.0, 0.0, 0.0],
+        [40.0, 40.0, 0.0],
+        [0.0, 40.0, 0.0],
+        [0.0, 0.0, 0.0],
+    ];
+    let p = plan(&set(vec![path(&sq)]), &opts(40.0), &limits(2.8)).unwrap();
+    let w = &p.wires[0];
+    // Three 90° bends, each corner R·(1/cos 45° − 1) = 2.8·(√2 − 1) off (sampled at tol/10).
+    let rho = 2.8 * (2f64.sqrt() - 1.0);
+    assert!((w.deviation_mm - rho).abs() < 0.01, "{}", w.deviation_mm);
+    assert!(w.deviation_mm > PlanOptions::default().tolerance_mm);
+    assert!(
+        !w.warnings
+            .iter()
+            .any(|m| m.contains(crate::bend::rounding::PAST_DIE)),
+        "{:?}",
+        w.warnings
+    );
+}
+
+/// The amount a deviation warning says the wire is past the die's bound.
+fn past_amount(warnings: &[String]) -> Option<f64> {
+    let m = warnings
         .iter()
-        .any(|m| m.contains("exceeds the tolerance")));
+        .find(|m| m.contains(crate::bend::rounding::PAST_DIE))?;
+    let head = m.split(" mm past what").next()?;
+    head.rsplit(' ').next()?.parse().ok()
+}
+
+/// A planned wire as bent, placed with its start frame: (points, developed position of each).
+fn placed_wire(w: &WirePlan) -> (Vec<Point3>, Vec<f64>) {
+    let f = w.start.unwrap();
+    let (x, y) = (Vec3::from(f.x), Vec3::from(f.y));
+    let z = x.cross(&y);
+    let o = Vec3::from(f.origin_mm);
+    let pts: Vec<Point3> = form(&w.steps, w.bend_radius_mm, 64)
+        .iter()
+        .map(|p| Point3::from(o + x * p.x + y * p.y + z * p.z))
+        .collect();
+    let mut u = vec![0.0];
+    for k in 1..pts.len() {
+        u.push(u[k - 1] + (pts[k] - pts[k - 1]).norm());
+    }
+    (pts, u)
+}
+
+/// The point of `pts` (developed positions `u`) at developed position `at`.
+fn point_at(pts: &[Point3], u: &[f64], at: f64) -> Point3 {
+    let k = u.partition_point(|&v| v <= at).clamp(1, pts.len() - 1);
+    let f = ((at - u[k - 1]) / (u[k] - u[k - 1]).max(1e-12)).clamp(0.0, 1.0);
+    pts[k - 1] + (pts[k] - pts[k - 1]) * f
+}
+
+#[test]
+fn junctions_are_met_exactly_mid_straight_and_within_the_die_rounding_at_a_corner() {
+    // An L of two 30 mm legs; nodes 1 (mid first leg), 2 (the corner), 3 (on a curve of the
+    // second wire) are shared by two wires.
+    let l = [
+        [0.0, 0.0, 0.0],
+        [15.0, 0.0, 0.0],
+        [30.0, 0.0, 0.0],
+        [30.0, 30.0, 0.0],
+    ];
+    let mut a = path(&l);
+    a.nodes = vec![
+        PathNode { node: 0, point: 0 },
+        PathNode { node: 1, point: 1 },
+        PathNode { node: 2, point: 2 },
+        PathNode { node: 4, point: 3 },
+    ];
+    // A quarter circle of radius 40 from node 1, 60 points, with node 3 at point 23 (a vertex
+    // between the pitch's corners unless it is anchored), ending at node 2.
+    let mut arc: Vec<[f64; 3]> = (0..=60)
+        .map(|i| {
+            let t = std::f64::consts::FRAC_PI_2 * i as f64 / 60.0;
+            [15.0 + 40.0 * t.sin(), -40.0 + 40.0 * t.cos(), 5.0]
+        })
+        .collect();
+    arc.push([30.0, 0.0, 0.0]);
+    let mut b = path(&arc);
+    b.nodes = vec![
+        PathNode { node: 1, point: 0 },
+        PathNode { node: 3, point: 23 },
+        PathNode { node: 2, point: 61 },
+    ];
+    let mut c = path(&[[30.0, 30.0, 10.0], arc[23]]);
+    c.nodes = vec![PathNode { node: 3, point: 1 }];
+    let p = plan(&set(vec![a, b, c]), &opts(60.0), &limits(2.8)).unwrap();
+    // Wire 1: the mid-straight joint exactly, the corner's within R·(√2 − 1) (its arc middle).
+    let w = &p.wires[0];
+    let mut nodes: Vec<usize> = w.joints.iter().map(|j| j.node).collect();
+    nodes.sort_unstable();
+    assert_eq!(nodes, vec![1, 2]);
+    let gap = |w: &WirePlan, j: &crate::bend::Joint| {
+        let (pts, u) = placed_wire(w);
+        (point_at(&pts, &u, j.wire_s_mm.unwrap()) - Point3::from(j.point_mm)).norm()
+    };
+    let joint = |w: &WirePlan, n: usize| *w.joints.iter().find(|j| j.node == n).unwrap();
+    let mid = gap(w, &joint(w, 1));
+    assert!(mid < 1e-3, "mid-straight {mid}");
+    let rho = 2.8 * (2f64.sqrt() - 1.0);
+    let corner = gap(w, &joint(w, 2));
+    assert!((corner - rho).abs() < 2e-3, "{corner} vs {rho}");
+    // Wire 2: the joint on the curve is a corner of the wire: met within the die's rounding of
+    // its small turn (≪ the tolerance the chord between pitch corners may use).
+    let w = &p.wires[1];
+    let on_curve = gap(w, &joint(w, 3));
+    assert!(on_curve < 0.02, "on the curve {on_curve}");
 }
 
 #[test]
@@ -351,16 +463,26 @@ fn deviation_is_measured_honestly() {
     let p = plan(&set(vec![path(&pts)]), &coarse, &lim).unwrap();
     let w = &p.wires[0];
     assert!(w.deviation_mm > 1.0, "{}", w.deviation_mm);
-    assert!(w
-        .warnings
-        .iter()
-        .any(|m| m.contains("exceeds the tolerance")));
+    // A smooth circle has no sharp corner to round: the whole deviation past the tolerance is
+    // the pitch's, and the warning says how much and why.
+    let past = past_amount(&w.warnings).expect("a deviation warning");
+    assert!(
+        (past - (w.deviation_mm - 0.5)).abs() < 0.002,
+        "{past} past, deviation {}",
+        w.deviation_mm
+    );
+    assert!(
+        w.warnings.iter().any(|m| m.contains("pitch too coarse")),
+        "{:?}",
+        w.warnings
+    );
     // Independent measure: walk the steps in the bending frame, place the formed wire on the
     // model with its start (the target's start), first tangent point and first arc end, and
     // measure against the analytic circle both ways.
     let target: Vec<Point3> = pts.iter().map(|&q| Point3::from(q)).collect();
     let d = discretize(
         &target,
+        &[],
         &Params {
             r: 2.8,
             min_straight: 2.0,

@@ -2,6 +2,14 @@
 //! arc-length samples, [`spatial::kabsch`], refined by closest-point iterations), then the
 //! largest distances both ways (the symmetric Hausdorff distance of the two centre lines) and the
 //! formed bend angles against the planned ones.
+//!
+//! Junction fit: for each joint of the plan, the formed point at the joint's developed position
+//! u (`wire_s_mm`, mm of straights and arcs from the first-fed end, [`crate::bend::Joint`]) is
+//! found on the formed wire by its own developed positions (`formed_s_mm`, interpolated
+//! linearly between samples), moved by the placement the deviation uses (the Kabsch/ICP pose,
+//! or the plan's start pose when that gives the smaller largest distance), and its distance to
+//! the joint's target point is the gap. A joint without `wire_s_mm` (an older plan) is placed
+//! at u = s·L_formed/L_target, exact at the ends.
 
 use super::simulate::SimReport;
 use crate::bend::plan::WirePlan;
@@ -29,6 +37,21 @@ pub struct Comparison {
     pub bends_planned: usize,
     /// Largest |formed − planned| bend angle, degrees (pairs in order).
     pub max_bend_error_deg: f64,
+    /// Each joint of the plan: how far the formed wire is from it after the placement above.
+    pub junction_gaps: Vec<JunctionGap>,
+}
+
+/// Where the formed wire passes a joint of its plan.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JunctionGap {
+    /// Network node of the joint.
+    pub node: usize,
+    /// The joint's distance along the target, mm.
+    pub s_mm: f64,
+    /// The developed position on the formed wire that stands for it, mm.
+    pub wire_s_mm: f64,
+    /// Distance from the placed formed point to the joint's target point, mm.
+    pub gap_mm: f64,
 }
 
 /// Resample a polyline at `n` points of equal arc-length spacing.
@@ -84,6 +107,7 @@ pub fn compare(report: &SimReport, plan: &WirePlan) -> Comparison {
         |r: &Matrix3<f64>, t: &Vec3| largest_distances(&formed, &target, &tree, r, t, piece, step);
     let (mut f2t, mut t2f) = largest(&r, &t);
     let mut rms = best_rms;
+    let mut pose = (r, t);
     // 4. The plan's own pose of the wire, when it records one: least squares (above) is not
     //    least largest distance, so for a wire far from its target that pose can be better.
     if let Some(f) = &plan.start {
@@ -95,8 +119,11 @@ pub fn compare(report: &SimReport, plan: &WirePlan) -> Comparison {
         if a2.max(b2) < f2t.max(t2f) {
             (f2t, t2f) = (a2, b2);
             rms = rms_of(&a, &tree, &rs, &ts);
+            pose = (rs, ts);
         }
     }
+    // 5. The joints on the formed wire, placed with the pose kept.
+    cmp.junction_gaps = junction_gaps(report, plan, &formed, &pose.0, &pose.1);
     cmp.formed_to_target_mm = f2t;
     cmp.target_to_formed_mm = t2f;
     cmp.deviation_mm = f2t.max(t2f);
@@ -141,7 +168,64 @@ fn bends_and_length(report: &SimReport, plan: &WirePlan) -> Comparison {
         bends_formed: got.len(),
         bends_planned: planned.len(),
         max_bend_error_deg,
+        junction_gaps: Vec::new(),
     }
+}
+
+/// The gap at each joint of `plan`: the formed point at its developed position, moved by
+/// (r, t), to the joint's target point.
+fn junction_gaps(
+    report: &SimReport,
+    plan: &WirePlan,
+    formed: &[Point3],
+    r: &Matrix3<f64>,
+    t: &Vec3,
+) -> Vec<JunctionGap> {
+    // Developed positions of the formed points (chord lengths where the report has none).
+    let along: Vec<f64> = if report.formed_s_mm.len() == formed.len() {
+        report.formed_s_mm.clone()
+    } else {
+        let mut acc = 0.0;
+        (0..formed.len())
+            .map(|i| {
+                if i > 0 {
+                    acc += (formed[i] - formed[i - 1]).norm();
+                }
+                acc
+            })
+            .collect()
+    };
+    let formed_len = along.last().copied().unwrap_or(0.0);
+    let target_len = crate::geom::polyline_length(&to_points(&plan.target_mm)).max(1e-12);
+    plan.joints
+        .iter()
+        .map(|j| {
+            let u = j.wire_s_mm.unwrap_or(j.s_mm * formed_len / target_len);
+            let p = point_at_developed(formed, &along, u);
+            let placed = Point3::from(r * p.coords + t);
+            JunctionGap {
+                node: j.node,
+                s_mm: j.s_mm,
+                wire_s_mm: u,
+                gap_mm: (placed - Point3::from(j.point_mm)).norm(),
+            }
+        })
+        .collect()
+}
+
+/// The point of the polyline `pts` at developed position `u`, where `along` holds each
+/// point's developed position (non-decreasing): linear between the samples around it, clamped
+/// to the ends.
+fn point_at_developed(pts: &[Point3], along: &[f64], u: f64) -> Point3 {
+    let n = pts.len();
+    let k = along.partition_point(|&v| v <= u).clamp(1, n - 1);
+    let (s0, s1) = (along[k - 1], along[k]);
+    let f = if s1 > s0 {
+        ((u - s0) / (s1 - s0)).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    pts[k - 1] + (pts[k] - pts[k - 1]) * f
 }
 
 /// Rigid alignment of the formed samples `a` to the target samples `b` (corresponding by arc
@@ -303,6 +387,91 @@ mod tests {
         let r = simulate_text(&raw.to_text(), &p, &SimOptions::default()).unwrap();
         let c = compare(&r, &plan);
         assert!(c.max_bend_error_deg > 3.0 && c.deviation_mm > 1.0, "{c:?}");
+    }
+
+    /// An L of two 40 mm legs with nodes at the middle of the first leg, the corner and the
+    /// end, each shared with a second wire, planned for `grbl`.
+    fn l_kit() -> (crate::bend::BendPlan, Profile) {
+        use crate::paths::{PathNode, PathSet, WirePath};
+        let pts = |v: &[[f64; 3]]| v.iter().map(|&q| Point3::from(q)).collect::<Vec<_>>();
+        let l = WirePath {
+            curves: vec![],
+            closed: false,
+            points: pts(&[
+                [0.0, 0.0, 0.0],
+                [20.0, 0.0, 0.0],
+                [40.0, 0.0, 0.0],
+                [40.0, 40.0, 0.0],
+            ]),
+            nodes: vec![
+                PathNode { node: 1, point: 1 },
+                PathNode { node: 2, point: 2 },
+                PathNode { node: 3, point: 3 },
+            ],
+        };
+        let other = WirePath {
+            curves: vec![],
+            closed: false,
+            points: pts(&[
+                [20.0, 0.0, 0.0],
+                [40.0, 0.0, 20.0],
+                [40.0, 0.0, 0.0],
+                [40.0, 40.0, 0.0],
+            ]),
+            nodes: vec![
+                PathNode { node: 1, point: 0 },
+                PathNode { node: 2, point: 2 },
+                PathNode { node: 3, point: 3 },
+            ],
+        };
+        let set = PathSet {
+            nodes: vec![],
+            paths: vec![l, other],
+            meta: Default::default(),
+        };
+        let profile = Profile::load("grbl").unwrap();
+        let opts = crate::bend::PlanOptions {
+            size_mm: 40.0,
+            ..Default::default()
+        };
+        let plan = crate::bend::plan(&set, &opts, &profile.limits()).unwrap();
+        (plan, profile)
+    }
+
+    #[test]
+    fn junction_gaps_are_measured_at_the_developed_position_of_each_joint() {
+        let (plan, p) = l_kit();
+        let w = &plan.wires[0];
+        let text = emit(w, 1, 2, &p).unwrap().to_text();
+        let r = simulate_text(&text, &p, &SimOptions::default()).unwrap();
+        // The simulator's developed positions: one per formed point, ending at the length.
+        assert_eq!(r.formed_s_mm.len(), r.formed_mm.len());
+        let end = *r.formed_s_mm.last().unwrap();
+        assert!((end - r.developed_length_mm).abs() < 1e-9);
+        let c = compare(&r, w);
+        assert_eq!(c.junction_gaps.len(), 3, "{c:?}");
+        let gap = |n: usize| c.junction_gaps.iter().find(|g| g.node == n).unwrap().gap_mm;
+        // Mid-straight: met within the placement's shift; the corner within its die rounding
+        // R·(√2 − 1) = 1.160 mm (plus that shift); nothing is farther than the deviation allows.
+        let rho = 2.8 * (2f64.sqrt() - 1.0);
+        assert!(gap(1) < 0.1, "mid-straight {}", gap(1));
+        assert!((gap(2) - rho).abs() < 0.2, "corner {} vs {rho}", gap(2));
+        assert!(gap(3) < 0.2, "end {}", gap(3));
+        // A joint moved along the wire by 3 mm is found 3 mm off (on the straight).
+        let mut moved = w.clone();
+        for j in &mut moved.joints {
+            if j.node == 1 {
+                j.wire_s_mm = j.wire_s_mm.map(|u| u + 3.0);
+            }
+        }
+        let c2 = compare(&r, &moved);
+        let g1 = c2
+            .junction_gaps
+            .iter()
+            .find(|g| g.node == 1)
+            .unwrap()
+            .gap_mm;
+        assert!((g1 - 3.0).abs() < 0.1, "{g1}");
     }
 
     #[test]

@@ -11,7 +11,7 @@ mod simulate;
 mod testing;
 
 pub use collide::Collision;
-pub use compare::{compare, Comparison};
+pub use compare::{compare, Comparison, JunctionGap};
 pub use simulate::{
     simulate_text, FormedBend, LineEffect, SimError, SimOptions, SimReport, Simulator, Violation,
 };

@@ -72,6 +72,21 @@ impl SimReport {
                 "bends_formed": c.bends_formed,
                 "bends_planned": c.bends_planned,
                 "max_bend_error_deg": fin(c.max_bend_error_deg),
+                "junction_gap_max_mm": fin(c
+                    .junction_gaps
+                    .iter()
+                    .map(|g| g.gap_mm)
+                    .fold(0.0, f64::max)),
+                "junction_gaps": c
+                    .junction_gaps
+                    .iter()
+                    .map(|g| json!({
+                        "node": g.node,
+                        "s_mm": round_to(g.s_mm, 4),
+                        "wire_s_mm": round_to(g.wire_s_mm, 4),
+                        "gap_mm": fin(g.gap_mm),
+                    }))
+                    .collect::<Vec<_>>(),
             });
         }
         doc

@@ -110,6 +110,9 @@ pub struct SimReport {
     pub lines: usize,
     /// The formed wire's centre line, arcs sampled, in mm (the part frame).
     pub formed_mm: Vec<[f64; 3]>,
+    /// The developed position of each point of `formed_mm`: mm of straights and arcs from the
+    /// first-fed end (arc samples at R·α, not the chords' length).
+    pub formed_s_mm: Vec<f64>,
     /// Each formed bend.
     pub bends: Vec<FormedBend>,
     /// Straights plus arcs, in mm.
@@ -148,6 +151,8 @@ pub struct Simulator {
     p: Point3,
     frame: Matrix3<f64>,
     points: Vec<Point3>,
+    /// The developed position of each point.
+    points_s: Vec<f64>,
     /// Bounding spheres of finished chunks of points, for the body sweep.
     chunks: Chunks,
     s: f64,
@@ -205,6 +210,7 @@ impl Simulator {
             p: Point3::origin(),
             frame: Matrix3::identity(),
             points: vec![Point3::origin()],
+            points_s: vec![0.0],
             chunks: Chunks::default(),
             s: 0.0,
             straight_since_bend: 0.0,
@@ -376,6 +382,9 @@ impl Simulator {
             if let Some(last) = self.points.last_mut() {
                 *last = self.p;
             }
+            if let Some(last) = self.points_s.last_mut() {
+                *last = self.s;
+            }
             return;
         }
         let t = self.frame.column(0).into_owned();
@@ -385,10 +394,12 @@ impl Simulator {
             if let Some(last) = self.points.last_mut() {
                 *last = self.p;
             }
+            self.points_s.pop();
         } else {
             self.points.push(self.p);
         }
         self.s += d;
+        self.points_s.push(self.s);
         self.straight_since_bend += d;
         if !self.stock_reported && self.s > self.stock {
             self.stock_reported = true;
@@ -484,6 +495,7 @@ impl Simulator {
                 let a = th.abs() * i as f64 / k as f64;
                 let q = self.p + (t * a.sin() + n * (sg * (1.0 - a.cos()))) * r;
                 self.points.push(q);
+                self.points_s.push(self.s + r * a);
             }
             self.p = *self.points.last().expect("points");
             self.s += r * th.abs();
@@ -512,6 +524,7 @@ impl Simulator {
             profile: self.profile_name,
             lines: self.lines,
             formed_mm: self.points.iter().map(|p| [p.x, p.y, p.z]).collect(),
+            formed_s_mm: self.points_s,
             bends: self.bends,
             developed_length_mm: developed,
             fed_mm: self.fed,
