@@ -3,6 +3,7 @@
 //!
 //! The bending frame is documented once, in [`frame`]. The stage is [`plan()`].
 
+pub mod body;
 pub mod clearance;
 pub(crate) mod developed;
 pub(crate) mod discretize;
@@ -14,6 +15,7 @@ pub(crate) mod planner;
 pub(crate) mod rounding;
 pub(crate) mod steps;
 
+pub use body::{Body, Shape};
 pub use error::{PlanError, Violation};
 pub use limits::{MachineLimits, Springback};
 pub use plan::{BendPlan, Joint, StartFrame, Step, WirePlan};
