@@ -3,15 +3,19 @@
 //!
 //! The bending frame is documented once, in [`frame`]. The stage is [`plan()`].
 
+pub mod body;
 pub mod clearance;
+pub(crate) mod developed;
 pub(crate) mod discretize;
 pub(crate) mod error;
 pub mod frame;
 pub(crate) mod limits;
 pub mod plan;
 pub(crate) mod planner;
+pub(crate) mod rounding;
 pub(crate) mod steps;
 
+pub use body::{Body, Shape};
 pub use error::{PlanError, Violation};
 pub use limits::{MachineLimits, Springback};
 pub use plan::{BendPlan, Joint, StartFrame, Step, WirePlan};
