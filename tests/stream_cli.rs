@@ -118,7 +118,6 @@ fn quick() -> DeviceOptions {
 }
 
 #[test]
-#[ignore = "fixed by host: GRBL answers M0 only after cycle start (~); the host must send ~ before its ok (issue 15)"]
 fn streams_a_program_to_the_simulated_grbl_device() {
     let dir = tempfile::tempdir().unwrap();
     let text = grbl_program(8);
@@ -196,7 +195,6 @@ fn an_error_reply_exits_with_the_check_code_naming_the_line() {
 }
 
 #[test]
-#[ignore = "fixed by host: executed-only journal; queued motions are lost at a disconnect (issue 15)"]
 fn a_disconnect_is_resumed_from_the_journal() {
     let dir = tempfile::tempdir().unwrap();
     let text = grbl_program(10);

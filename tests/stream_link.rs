@@ -190,7 +190,6 @@ fn run(
 }
 
 #[test]
-#[ignore = "fixed by host: GRBL answers M0 only after cycle start (~); the host must send ~ before its ok (issue 15)"]
 fn every_protocol_delivers_the_program_exactly() {
     for protocol in [Protocol::Grbl, Protocol::Marlin, Protocol::Ack] {
         let prog = program(protocol, 12);
@@ -220,7 +219,6 @@ fn every_protocol_delivers_the_program_exactly() {
 }
 
 #[test]
-#[ignore = "fixed by host: GRBL answers M0 only after cycle start (~); the host must send ~ before its ok (issue 15)"]
 fn grbl_character_counting_fills_but_never_overflows_the_buffer() {
     let prog = program(Protocol::Grbl, 40);
     let mut d = DeviceOptions::new(Protocol::Grbl);
@@ -243,7 +241,6 @@ fn grbl_character_counting_fills_but_never_overflows_the_buffer() {
 }
 
 #[test]
-#[ignore = "fixed by host: GRBL answers M0 only after cycle start (~); the host must send ~ before its ok (issue 15)"]
 fn grbl_send_and_wait_keeps_one_line_in_the_buffer() {
     let prog = program(Protocol::Grbl, 10);
     let mut d = DeviceOptions::new(Protocol::Grbl);
@@ -257,7 +254,6 @@ fn grbl_send_and_wait_keeps_one_line_in_the_buffer() {
 }
 
 #[test]
-#[ignore = "fixed by host: GRBL answers M0 only after cycle start (~); the host must send ~ before its ok (issue 15)"]
 fn grbl_alarm_lock_needs_unlock() {
     let prog = program(Protocol::Grbl, 2);
     let mut d = DeviceOptions::new(Protocol::Grbl);
@@ -275,7 +271,6 @@ fn grbl_alarm_lock_needs_unlock() {
 }
 
 #[test]
-#[ignore = "fixed by host: Marlin 2.x runs a line whose N was corrupted as unnumbered: Unknown command + ok, then a Resend (issue 15)"]
 fn marlin_with_corruption_and_dropped_acks_still_delivers_exactly() {
     let prog = program(Protocol::Marlin, 30);
     let mut d = DeviceOptions::new(Protocol::Marlin);
@@ -426,7 +421,6 @@ fn cut_off(
 }
 
 #[test]
-#[ignore = "fixed by host: executed-only journal; queued motions are lost at a disconnect (issue 15)"]
 fn disconnect_then_resume_finishes_the_job() {
     for protocol in [Protocol::Grbl, Protocol::Marlin] {
         let prog = program(protocol, 10);
@@ -531,7 +525,9 @@ fn a_motion_whose_sync_was_lost_is_not_guessed() {
         assert!(op.acked.is_empty());
         drop(slave);
         let (device, _) = finish(t);
-        let want: Vec<String> = items[..=roll3]
+        // The roll was queued, not made, when the link went (the queue is lost), and the
+        // resume sent nothing.
+        let want: Vec<String> = items[..roll3]
             .iter()
             .map(|i| i.cmd.clone())
             .filter(|c| !c.is_empty())
@@ -545,7 +541,6 @@ fn a_motion_whose_sync_was_lost_is_not_guessed() {
 }
 
 #[test]
-#[ignore = "fixed by host: GRBL answers M0 only after cycle start (~); the host must send ~ before its ok (issue 15)"]
 fn several_programs_stream_in_order_with_a_wire_change() {
     let protocol = Protocol::Grbl;
     let a = program(protocol, 3);

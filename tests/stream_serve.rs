@@ -173,7 +173,6 @@ fn same_wire(dir: &Path) {
 }
 
 #[test]
-#[ignore = "fixed by host: GRBL answers M0 only after cycle start (~); the host must send ~ before its ok (issue 15)"]
 fn each_protocol_forms_the_offline_wire() {
     for profile in ["grbl", "marlin", "planar"] {
         let (dir, prog) = setup(profile);
@@ -190,7 +189,6 @@ fn each_protocol_forms_the_offline_wire() {
 }
 
 #[test]
-#[ignore = "fixed by host: Marlin 2.x runs a line whose N was corrupted as unnumbered: Unknown command + ok, then a Resend (issue 15)"]
 fn marlin_with_corruption_and_a_dropped_ack_forms_the_same_wire() {
     let (dir, prog) = setup("marlin");
     let s = serve(
@@ -223,7 +221,6 @@ fn marlin_with_corruption_and_a_dropped_ack_forms_the_same_wire() {
 }
 
 #[test]
-#[ignore = "fixed by host: executed-only journal; queued motions are lost at a disconnect (issue 15)"]
 fn a_disconnect_resumes_and_forms_the_same_wire() {
     let (dir, prog) = setup("grbl");
     let text = std::fs::read_to_string(&prog).unwrap();
@@ -277,11 +274,26 @@ fn a_disconnect_resumes_and_forms_the_same_wire() {
 #[test]
 fn an_error_reply_stops_the_stream() {
     let (dir, prog) = setup("grbl");
-    let s = serve("grbl", dir.path(), &["--error-at", "7"]);
+    // The host sends each command line and, after a motion, its `G4 P0`: the first program
+    // line from the 7th line sent on gets the error.
+    let text = std::fs::read_to_string(&prog).unwrap();
+    let mut sent: Vec<bool> = Vec::new();
+    for l in text.lines() {
+        let c = wireart::machine::serial::wire_text(l, wireart::machine::serial::Protocol::Grbl);
+        if !c.is_empty() {
+            sent.push(true);
+            if wireart::machine::serial::host::is_motion(&c) {
+                sent.push(false);
+            }
+        }
+    }
+    let k = (6..sent.len()).find(|&k| sent[k]).unwrap() + 1;
+    let s = serve("grbl", dir.path(), &["--error-at", &k.to_string()]);
     let out = stream("grbl", &prog, &dir.path().join("bender"), dir.path(), &[]);
     assert_eq!(out.status.code(), Some(3));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("machine error at wire-01.gcode line"), "{err}");
+    assert!(err.contains("error:20"), "{err}");
     finish(s);
 }
 
