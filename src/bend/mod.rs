@@ -5,12 +5,14 @@
 
 pub mod body;
 pub mod clearance;
+pub(crate) mod developed;
 pub(crate) mod discretize;
 pub(crate) mod error;
 pub mod frame;
 pub(crate) mod limits;
 pub mod plan;
 pub(crate) mod planner;
+pub(crate) mod rounding;
 pub(crate) mod steps;
 
 pub use body::{Body, Shape};

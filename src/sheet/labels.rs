@@ -204,6 +204,7 @@ mod tests {
             s_mm: s,
             point_mm: [s, 0.0, 0.0],
             cut: None,
+            wire_s_mm: None,
         };
         let plan = BendPlan {
             version: 1,

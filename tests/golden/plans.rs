@@ -126,6 +126,7 @@ pub fn plan(wires: Vec<WirePlan>) -> BendPlan {
                     s_mm: s,
                     point_mm: *p,
                     cut: None,
+                    wire_s_mm: None,
                 });
             }
         }
