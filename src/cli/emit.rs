@@ -29,6 +29,10 @@ pub fn wire_file_name(i: usize, n: usize) -> String {
 
 /// Run `wireart emit`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    super::check_output(
+        &args.output,
+        &[&args.plan, std::path::Path::new(&args.profile)],
+    )?;
     let profile = Profile::load(&args.profile).classified()?;
     let plan = super::sheet::read_plan(&args.plan)?;
     if plan.wires.is_empty() {

@@ -32,6 +32,7 @@ pub struct Args {
 
 /// Run `wireart generate`: load the mesh, dispatch by method, write the network.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    super::check_output(&args.output, &[&args.model])?;
     // Refuse an unknown output format before doing any work.
     if wireart::network::TextFormat::of(&args.output).is_none() {
         return Err(anyhow::anyhow!(

@@ -87,6 +87,11 @@ fn options(args: &Args, profile: Profile, model_name: &str) -> anyhow::Result<Ki
 
 /// Run `wireart make`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    if let Some(model) = &args.model {
+        super::check_output(&args.output, &[model])?;
+    } else {
+        super::check_output(&args.output, &[])?;
+    }
     if !(args.size.is_finite() && args.size > 0.0) {
         return Err(anyhow::anyhow!(
             "--size must be a positive number of mm, not {}",

@@ -19,6 +19,7 @@ mod profiles;
 pub mod progress;
 mod serve;
 mod sheet;
+mod signals;
 mod simulate;
 mod stream;
 mod tubes;
@@ -76,6 +77,23 @@ enum Command {
     Make(make::Args),
 }
 
+/// Refuse an output path that is one of `inputs`, holds one, or is (or holds) the current
+/// folder, whatever `--force` says (exit 4); see [`wireart::output::guard`].
+pub fn check_output(output: &std::path::Path, inputs: &[&std::path::Path]) -> anyhow::Result<()> {
+    wireart::output::check_destination(output, inputs).map_err(anyhow::Error::from)
+}
+
+/// Do `a` and `b` name the same file (after resolving links and dots)?
+pub fn guard_same(a: &std::path::Path, b: &std::path::Path) -> bool {
+    wireart::output::guard::resolve(a) == wireart::output::guard::resolve(b)
+}
+
+/// Does this command serve the simulated device (`simulate --serve`), which handles its own
+/// interrupts?
+fn serves(command: &Command) -> bool {
+    matches!(command, Command::Simulate(a) if a.serves())
+}
+
 /// Parse arguments, run the subcommand, print any error as one line and map it to an exit code.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -83,6 +101,9 @@ pub fn main() -> ExitCode {
         quiet: cli.quiet,
         force: cli.force,
     };
+    if !matches!(cli.command, Command::Stream(_)) && !serves(&cli.command) {
+        signals::install();
+    }
     let result = match cli.command {
         Command::Info(a) => info::run(a, ctx),
         Command::Generate(a) => generate::run(a, ctx),

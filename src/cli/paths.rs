@@ -94,6 +94,7 @@ pub struct Args {
 
 /// Run `wireart paths`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    super::check_output(&args.output, &[&args.network])?;
     if !known_format(&args.output) {
         return Err(anyhow::anyhow!(
             "{}: unknown paths format; use a .json or .obj file name",

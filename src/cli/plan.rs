@@ -57,6 +57,10 @@ pub struct Args {
 
 /// Run `wireart plan`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    super::check_output(
+        &args.output,
+        &[&args.paths, std::path::Path::new(&args.profile)],
+    )?;
     let profile = Profile::load(&args.profile).classified()?;
     let limits = profile.limits();
     let paths = PathSet::read(&args.paths).classified()?;

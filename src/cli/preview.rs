@@ -68,6 +68,20 @@ pub fn check_radius(r: Option<f64>) -> anyhow::Result<()> {
 
 /// Run `wireart preview`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    let inputs: Vec<&std::path::Path> = std::iter::once(args.input.as_path())
+        .chain(args.model.as_deref())
+        .collect();
+    super::check_output(&args.output, &inputs)?;
+    if let Some(t) = &args.tubes {
+        super::check_output(t, &inputs)?;
+        if super::guard_same(t, &args.output) {
+            return Err(anyhow::anyhow!(
+                "--tubes {} is the image output too; give two different files",
+                t.display()
+            ))
+            .exit_code(Exit::Usage);
+        }
+    }
     check_radius(args.radius)?;
     let ext = extension(&args.output);
     if !matches!(ext.as_deref(), Some("svg") | Some("png")) {

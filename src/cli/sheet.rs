@@ -46,6 +46,7 @@ pub fn read_plan(path: &std::path::Path) -> anyhow::Result<BendPlan> {
 
 /// Run `wireart sheet`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    super::check_output(&args.output, &[&args.plan])?;
     if let Some(d) = args.wire_diameter {
         if !(d.is_finite() && d > 0.0) {
             return Err(anyhow::anyhow!(

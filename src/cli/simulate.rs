@@ -55,6 +55,13 @@ pub struct Args {
     serve: super::serve::ServeArgs,
 }
 
+impl Args {
+    /// Whether this run serves the simulated device (`--serve`).
+    pub fn serves(&self) -> bool {
+        self.serve.serve
+    }
+}
+
 /// The wire number from a program's first comment ("wireart program: wire N of M").
 fn wire_from_comment(text: &str) -> Option<usize> {
     let line = text.lines().find(|l| l.contains("wireart program: wire"))?;
@@ -108,6 +115,16 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         return Err(anyhow::anyhow!("give a PROGRAM file to simulate")).exit_code(Exit::Usage);
     };
     let profile = Profile::load(&args.profile).classified()?;
+    let inputs: Vec<&Path> = [Some(program.as_path()), args.compare.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    for out in [args.output.as_deref(), args.report.as_deref()]
+        .into_iter()
+        .flatten()
+    {
+        super::check_output(out, &inputs)?;
+    }
     let springback = springback_override(&args)?;
     if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
         return Err(anyhow::anyhow!(

@@ -29,6 +29,7 @@ pub struct Args {
 
 /// Run `wireart tubes`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
+    super::check_output(&args.output, &[&args.input])?;
     check_radius(args.radius)?;
     if extension(&args.output).as_deref() != Some("obj") {
         return Err(anyhow::anyhow!(

@@ -3,7 +3,15 @@
 //! Every command writes through [`write_atomic`] (or [`OutputDir`] for a directory of files):
 //! the bytes go to a temporary file in the destination's directory, which is renamed over the
 //! destination only when complete. An existing destination is an error unless `force` is set.
+//! Before any work, a command checks each destination with [`check_destination`] (never an
+//! input, never the current folder); `force` replaces only a folder wireart wrote
+//! ([`guard`]). Temporary outputs are registered in [`pending`] so that a signal handler can
+//! remove them.
 
+pub mod guard;
+pub mod pending;
+
+pub use guard::{check_destination, MARKER};
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,6 +24,36 @@ pub enum OutputError {
     Exists {
         /// The destination.
         path: PathBuf,
+    },
+    /// The destination is one of the command's inputs.
+    #[error("{path}: is an input of this command; write the output to another path")]
+    IsInput {
+        /// The destination.
+        path: PathBuf,
+    },
+    /// The destination holds an input, or lies inside an input folder.
+    #[error("{path}: holds or lies inside the input {input}; write the output elsewhere")]
+    HoldsInput {
+        /// The destination.
+        path: PathBuf,
+        /// The input.
+        input: PathBuf,
+    },
+    /// The destination is the current folder or holds it.
+    #[error(
+        "{path}: is or holds the current folder, which would be replaced; name a new folder, e.g. -o kit"
+    )]
+    HoldsCurrentFolder {
+        /// The destination.
+        path: PathBuf,
+    },
+    /// `--force` was given, but the destination is not a folder wireart wrote.
+    #[error("{path}: {reason}; --force replaces only a folder wireart wrote, so move those files or choose another output")]
+    NotOurs {
+        /// The destination.
+        path: PathBuf,
+        /// Why it is not wireart's.
+        reason: String,
     },
     /// The file system refused.
     #[error("{path}: cannot write: {source}")]
@@ -63,13 +101,31 @@ pub fn write_atomic(path: &Path, bytes: &[u8], force: bool) -> Result<(), Output
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = builder(0o666)
+    let tmp = builder(0o666)
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(io_err(path))?;
+    let tmp_path = tmp.path().to_path_buf();
+    pending::register(&tmp_path);
+    let written = write_and_persist(tmp, path, bytes);
+    pending::forget(&tmp_path);
+    written
+}
+
+/// Fill the temporary file and rename it over `path` (holding the pending lock for the rename,
+/// so a signal sees it either before, still pending, or after, in place).
+fn write_and_persist(
+    mut tmp: tempfile::NamedTempFile,
+    path: &Path,
+    bytes: &[u8],
+) -> Result<(), OutputError> {
     tmp.write_all(bytes).map_err(io_err(path))?;
     tmp.as_file().sync_all().map_err(io_err(path))?;
-    tmp.persist(path).map_err(|e| OutputError::Io {
+    let mut list = pending::lock();
+    let tmp_path = tmp.path().to_path_buf();
+    let done = tmp.persist(path);
+    pending::forget_locked(&mut list, &tmp_path);
+    done.map_err(|e| OutputError::Io {
         path: path.to_path_buf(),
         source: e.error,
     })?;
@@ -89,17 +145,24 @@ pub struct OutputDir {
 
 impl OutputDir {
     /// Start a new output directory that will end up at `path`.
+    ///
+    /// Fails when `path` exists, unless `force` is set and it is a folder wireart wrote
+    /// ([`guard`]).
     pub fn create(path: &Path, force: bool) -> Result<OutputDir, OutputError> {
-        if !force && path.exists() {
-            return Err(OutputError::Exists {
-                path: path.to_path_buf(),
-            });
+        if path.exists() {
+            if !force {
+                return Err(OutputError::Exists {
+                    path: path.to_path_buf(),
+                });
+            }
+            guard::check_replaceable(path)?;
         }
         let parent = match path.parent() {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
         let tmp = builder(0o777).tempdir_in(parent).map_err(io_err(path))?;
+        pending::register(tmp.path());
         Ok(OutputDir {
             final_path: path.to_path_buf(),
             tmp: Some(tmp),
@@ -117,36 +180,46 @@ impl OutputDir {
         &self.final_path
     }
 
-    /// Move the finished directory into place, replacing an old one when `force` was given.
+    /// Move the finished directory into place (with its [`MARKER`] list), replacing an old
+    /// one when `force` was given and it is still a folder wireart wrote.
     pub fn commit(mut self) -> Result<PathBuf, OutputError> {
         let tmp = self.tmp.take().expect("not committed").keep();
         let dest = self.final_path.clone();
+        let mut list = pending::lock();
+        let moved = guard::write_marker(&tmp)
+            .map_err(io_err(&dest))
+            .and_then(|()| self.replace_with(&tmp));
+        pending::forget_locked(&mut list, &tmp);
+        if moved.is_err() {
+            let _ = fs::remove_dir_all(&tmp);
+        }
+        moved.map(|()| dest)
+    }
+
+    /// Rename `tmp` to the destination, first removing an old destination when allowed.
+    fn replace_with(&self, tmp: &Path) -> Result<(), OutputError> {
+        let dest = &self.final_path;
         if dest.exists() {
             if !self.force {
-                let _ = fs::remove_dir_all(&tmp);
-                return Err(OutputError::Exists { path: dest });
+                return Err(OutputError::Exists { path: dest.clone() });
             }
-            let res = if dest.is_dir() {
-                fs::remove_dir_all(&dest)
-            } else {
-                fs::remove_file(&dest)
-            };
-            if let Err(e) = res {
-                let _ = fs::remove_dir_all(&tmp);
-                return Err(OutputError::Io {
-                    path: dest,
-                    source: e,
-                });
-            }
+            guard::check_replaceable(dest)?;
+            fs::remove_dir_all(dest).map_err(io_err(dest))?;
         }
-        if let Err(e) = fs::rename(&tmp, &dest) {
-            let _ = fs::remove_dir_all(&tmp);
-            return Err(OutputError::Io {
-                path: dest,
-                source: e,
-            });
+        fs::rename(tmp, dest).map_err(io_err(dest))
+    }
+}
+
+impl Drop for OutputDir {
+    /// Dropped without [`OutputDir::commit`]: the temporary folder is removed (by its
+    /// `TempDir`) and leaves the pending list.
+    fn drop(&mut self) {
+        if let Some(tmp) = self.tmp.take() {
+            let mut list = pending::lock();
+            let path = tmp.path().to_path_buf();
+            drop(tmp);
+            pending::forget_locked(&mut list, &path);
         }
-        Ok(dest)
     }
 }
 
