@@ -30,8 +30,9 @@ fn run(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
 }
 
 #[test]
-fn the_readme_documents_codes_0_to_5() {
-    assert_eq!(documented_codes(), vec![0, 1, 2, 3, 4, 5]);
+fn the_readme_documents_codes_0_to_5_and_the_signals() {
+    // 130 and 143 (SIGINT, SIGTERM) are run by tests/output_safety.rs.
+    assert_eq!(documented_codes(), vec![0, 1, 2, 3, 4, 5, 130, 143]);
 }
 
 #[test]

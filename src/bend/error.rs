@@ -38,7 +38,7 @@ pub enum PlanError {
         msg: String,
     },
     /// An option is out of range.
-    #[error("option {name} = {value}: {msg}")]
+    #[error("option {name} = {}: {msg}", crate::geom::compact(*value))]
     BadOption {
         /// Option name as on the command line.
         name: &'static str,

@@ -84,7 +84,33 @@ pub fn message(err: &anyhow::Error) -> String {
             out.push(p);
         }
     }
-    out.join(": ")
+    one_line(&out.join(": "))
+}
+
+/// `text` made safe for one line of a terminal: control characters (newline, CR, NUL, ESC,
+/// backspace...) written as escapes (`\n`, `\u{1b}`), and a run of four or more of the same
+/// control character shortened to one escape and a count (`\u{0}×512`).
+pub fn one_line(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        if !c.is_control() {
+            out.push(c);
+            continue;
+        }
+        let mut run = 1;
+        while chars.peek() == Some(&c) {
+            chars.next();
+            run += 1;
+        }
+        let esc: String = c.escape_default().collect();
+        if run >= 4 {
+            out.push_str(&format!("{esc}×{run}"));
+        } else {
+            out.push_str(&esc.repeat(run));
+        }
+    }
+    out
 }
 
 /// The exit code of a library error: decided once per error type.
@@ -279,5 +305,20 @@ mod table {
                 KitError::Output(e) => e.exit(),
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_are_one_escaped_line() {
+        assert_eq!(one_line("a\nb\r\tc"), "a\\nb\\r\\tc");
+        assert_eq!(one_line("x\u{1b}[2Jy\u{8}"), "x\\u{1b}[2Jy\\u{8}");
+        assert_eq!(one_line(&format!("n{}m", "\0".repeat(512))), "n\\u{0}×512m");
+        assert_eq!(one_line("bad °C ✓"), "bad °C ✓");
+        let e = anyhow::anyhow!("line 2: unexpected \u{0}\u{0}\u{0}\u{0}\u{0}");
+        assert!(!message(&e).contains('\0'));
     }
 }

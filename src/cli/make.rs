@@ -6,7 +6,7 @@
 //! with `--force`. Every file in it is deterministic (same model and options, same bytes):
 //! stage times are printed, never written.
 
-use super::exit::{Classified, Exit, WithExit};
+use super::exit::Classified;
 use super::generate::Method;
 use super::generate_edges::EdgesArgs;
 use super::generate_patches::PatchesArgs;
@@ -92,15 +92,12 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     } else {
         super::check_output(&args.output, &[])?;
     }
-    if !(args.size.is_finite() && args.size > 0.0) {
-        return Err(anyhow::anyhow!(
-            "--size must be a positive number of mm, not {}",
-            args.size
-        ))
-        .exit_code(Exit::Usage);
-    }
     // Everything that can be checked before the long stages is checked first.
     let profile = Profile::load(&args.profile).classified()?;
+    args.plan
+        .options(args.size)
+        .validate(&profile.limits())
+        .classified()?;
     let out = OutputDir::create(&args.output, ctx.force).classified()?;
     let bar = super::progress::Bar::new(ctx.quiet);
     let t = Instant::now();

@@ -3,7 +3,7 @@
 //! ([`polyline_length`], [`angle_between`], …), heap entries ([`PairCandidate`], [`MinDist`]),
 //! union-find ([`UnionFind`]), the point-merging spatial hash ([`PointGrid`]), the best-fit
 //! plane ([`best_fit_plane`]), a perpendicular ([`any_perpendicular`]), angle normalisation ([`normalize_deg`]) and rounding
-//! ([`round_to`], [`round_decimals`]).
+//! ([`round_to`], [`round_decimals`], numbers for messages [`compact`]).
 //!
 //! All library geometry is `f64` nalgebra. Model coordinates are whatever the input file uses;
 //! machine-side values are millimetres and degrees and say so in their names (`feed_mm`).
@@ -37,5 +37,5 @@ pub use measure::{angle_between, is_finite, point_segment_distance, polyline_len
 pub use perpendicular::any_perpendicular;
 pub use plane::{best_fit_plane, centroid_scatter, PlaneFit};
 pub use point_grid::PointGrid;
-pub use round::{round_decimals, round_to};
+pub use round::{compact, round_decimals, round_to};
 pub use union_find::UnionFind;

@@ -18,9 +18,29 @@ pub fn round_to(x: f64, decimals: i32) -> f64 {
     }
 }
 
+/// `x` as a short number for a message: plain where that is short (`0.5`, `150`, `0.000001`),
+/// else in exponent form (`1e308`, `-1e-9`), so no message holds 300 digits.
+pub fn compact(x: f64) -> String {
+    let plain = format!("{x}");
+    if plain.len() <= 12 {
+        plain
+    } else {
+        format!("{x:e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn compact_numbers_for_messages() {
+        assert_eq!(compact(0.5), "0.5");
+        assert_eq!(compact(1e308), "1e308");
+        assert_eq!(compact(-1e-9), "-1e-9");
+        assert_eq!(compact(f64::INFINITY), "inf");
+        assert_eq!(compact(1234.5678), "1234.5678");
+    }
 
     #[test]
     fn rounding_with_and_without_negative_zero() {

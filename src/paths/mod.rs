@@ -257,6 +257,31 @@ pub fn component_bounds(net: &WireNetwork) -> Vec<usize> {
     net.euler_bounds()
 }
 
+/// Most pieces `--max-length` may cut the network into: far more wires than anyone bends into
+/// one sculpture, and a bound on the work.
+pub const MAX_PIECES: f64 = 10_000.0;
+
+/// `--max-length` is a positive length that cuts the network's `total` length into at most
+/// [`MAX_PIECES`] pieces.
+fn check_max_length(l: f64, total: f64) -> Result<(), PathError> {
+    if !(l.is_finite() && l > 0.0) {
+        return Err(PathError::Option(format!(
+            "--max-length must be a positive length, got {}",
+            crate::geom::compact(l)
+        )));
+    }
+    if total / l > MAX_PIECES {
+        return Err(PathError::Option(format!(
+            "--max-length {} would cut the network ({} units of curve) into over {MAX_PIECES} \
+             pieces; give a length of at least {}",
+            crate::geom::compact(l),
+            crate::geom::compact(total),
+            crate::geom::compact(total / MAX_PIECES)
+        )));
+    }
+    Ok(())
+}
+
 /// Split `net` into the fewest continuous paths that use every curve once.
 ///
 /// Deterministic: the same network and options give the same paths.
@@ -266,11 +291,7 @@ pub fn decompose(net: &WireNetwork, opts: &PathOptions) -> Result<PathSet, PathE
         return Err(PathError::Empty);
     }
     if let Some(l) = opts.max_length {
-        if !(l.is_finite() && l > 0.0) {
-            return Err(PathError::Option(format!(
-                "--max-length must be a positive length, got {l}"
-            )));
-        }
+        check_max_length(l, net.total_length())?;
     }
     if !(opts.time_limit_s.is_finite() && opts.time_limit_s > 0.0) {
         return Err(PathError::Option(format!(

@@ -119,7 +119,7 @@ pub fn plan(
     opts: &PlanOptions,
     limits: &MachineLimits,
 ) -> Result<BendPlan, PlanError> {
-    check_options(opts)?;
+    opts.validate(limits)?;
     if paths.paths.is_empty() {
         return Err(PlanError::Empty);
     }
@@ -244,23 +244,65 @@ fn params(opts: &PlanOptions, limits: &MachineLimits) -> Params {
     }
 }
 
-/// Check the options' ranges, naming the option.
-fn check_options(o: &PlanOptions) -> Result<(), PlanError> {
-    let pos = |name: &'static str, v: f64| {
-        if v.is_finite() && v > 0.0 {
+/// Largest model size, mm: twice the bundled profiles' stock length, past any hobby bender's
+/// table; the planner's work grows with the size (corners at a pitch in mm), so the range
+/// bounds it.
+pub const MAX_SIZE_MM: f64 = 2_000.0;
+
+/// Smallest model size, mm.
+pub const MIN_SIZE_MM: f64 = 1.0;
+
+/// Smallest tolerance, mm: the programs' axis words have 0.001 mm steps and the refinement
+/// adds corners until the deviation is within it, so a tolerance far below a wire's
+/// roundness only multiplies the corners.
+pub const MIN_TOLERANCE_MM: f64 = 0.01;
+
+impl PlanOptions {
+    /// Check the options' ranges for the machine `limits`, naming the option
+    /// ([`PlanError::BadOption`]); bounds are what a wire can hold, so that the work is bounded
+    /// by the input, not by the magnitude of an option. [`plan`] calls it; a caller with long
+    /// stages before planning (`make`) calls it first.
+    pub fn validate(&self, limits: &MachineLimits) -> Result<(), PlanError> {
+        check_options(self, limits)
+    }
+}
+
+/// See [`PlanOptions::validate`].
+fn check_options(o: &PlanOptions, limits: &MachineLimits) -> Result<(), PlanError> {
+    let within = |name: &'static str, v: f64, lo: f64, hi: f64, what: &str| {
+        if v.is_finite() && (lo..=hi).contains(&v) {
             Ok(())
         } else {
             Err(PlanError::BadOption {
                 name,
                 value: v,
-                msg: "must be a positive number".into(),
+                msg: format!("must be between {lo} and {hi} mm ({what})"),
             })
         }
     };
-    pos("--size", o.size_mm)?;
-    pos("--tolerance", o.tolerance_mm)?;
+    within(
+        "--size",
+        o.size_mm,
+        MIN_SIZE_MM,
+        MAX_SIZE_MM,
+        "the model's largest side",
+    )?;
+    within(
+        "--tolerance",
+        o.tolerance_mm,
+        MIN_TOLERANCE_MM,
+        o.size_mm.max(MIN_TOLERANCE_MM),
+        "at most the model's size",
+    )?;
     if let Some(p) = o.pitch_mm {
-        pos("--pitch", p)?;
+        let lo = (0.5 * limits.wire_diameter_mm).max(0.1);
+        within(
+            "--pitch",
+            p,
+            lo,
+            o.size_mm.max(lo),
+            "from half the wire's diameter to the model's size",
+        )?;
     }
     for (name, v) in [("sharp_deg", o.sharp_deg), ("min_bend_deg", o.min_bend_deg)] {
         if !(0.0..=180.0).contains(&v) {
