@@ -22,7 +22,7 @@ pub fn round_to(x: f64, decimals: i32) -> f64 {
 /// else in exponent form (`1e308`, `-1e-9`), so no message holds 300 digits.
 pub fn compact(x: f64) -> String {
     let plain = format!("{x}");
-    if plain.len() <= 12 {
+    if plain.len() <= 10 {
         plain
     } else {
         format!("{x:e}")
