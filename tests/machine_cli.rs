@@ -213,7 +213,16 @@ fn several_wires_go_to_a_directory_with_stable_bytes() {
         v.sort();
         v
     };
-    assert_eq!(names, ["wire-01.gcode", "wire-02.gcode", "wire-03.gcode"]);
+    // `.wireart` lists the files wireart wrote (so that --force replaces nothing else).
+    assert_eq!(
+        names,
+        [
+            ".wireart",
+            "wire-01.gcode",
+            "wire-02.gcode",
+            "wire-03.gcode"
+        ]
+    );
     let second = std::fs::read_to_string(out.join("wire-02.gcode")).unwrap();
     assert!(second.starts_with("(wireart program: wire 2 of 3)\n"));
     // Existing output without --force is refused and left alone; with --force it is rewritten

@@ -265,14 +265,19 @@ impl BendPlan {
         Ok(())
     }
 
-    /// Check the content: version 1, finite numbers, at least one step per wire, the last bend 0,
-    /// rolls in (−180, 180]. The error names the wire and step.
+    /// Check the content: version 1, finite numbers within [`MAX_PLAN_MM`], at most
+    /// [`MAX_PLAN_STEPS`] steps per wire and at least one, the last bend 0, bends within ±360°,
+    /// rolls in (−180, 180]. The error names the wire and step. The bounds keep every later
+    /// stage (sheets, tubes, emit, simulate) bounded by the plan's size, not by a number in it.
     pub fn validate(&self) -> Result<(), String> {
         if self.version != 1 {
             return Err(format!(
                 "plan version {} is not supported; this wireart reads version 1",
                 self.version
             ));
+        }
+        for (wi, w) in self.wires.iter().enumerate() {
+            check_bounds(wi + 1, w)?;
         }
         for (wi, w) in self.wires.iter().enumerate() {
             let wn = wi + 1;
@@ -330,6 +335,66 @@ impl BendPlan {
         }
         Ok(())
     }
+}
+
+/// Largest length or coordinate a plan may hold, mm (100 m: far past any stock, small enough
+/// that no later stage overflows or runs on).
+pub const MAX_PLAN_MM: f64 = 100_000.0;
+
+/// Most steps a wire of a plan may have.
+pub const MAX_PLAN_STEPS: usize = 100_000;
+
+/// Magnitudes of wire `wn`'s numbers: lengths and coordinates within ±[`MAX_PLAN_MM`], bends
+/// within ±360°, at most [`MAX_PLAN_STEPS`] steps.
+fn check_bounds(wn: usize, w: &WirePlan) -> Result<(), String> {
+    let big = |v: f64| !v.is_finite() || v.abs() > MAX_PLAN_MM;
+    if w.steps.len() > MAX_PLAN_STEPS {
+        return Err(format!(
+            "wire {wn}: {} steps, more than the {MAX_PLAN_STEPS} a wire may have",
+            w.steps.len()
+        ));
+    }
+    for (name, v) in [
+        ("developed_length_mm", w.developed_length_mm),
+        ("cut_length_mm", w.cut_length_mm),
+        ("deviation_mm", w.deviation_mm),
+        ("bend_radius_mm", w.bend_radius_mm),
+    ] {
+        if big(v) {
+            return Err(format!(
+                "wire {wn}: {name} = {} is past ±{MAX_PLAN_MM} mm",
+                crate::geom::compact(v)
+            ));
+        }
+    }
+    for (si, s) in w.steps.iter().enumerate() {
+        if big(s.feed_mm) {
+            return Err(format!(
+                "wire {wn}, step {}: feed_mm = {} is past {MAX_PLAN_MM} mm",
+                si + 1,
+                crate::geom::compact(s.feed_mm)
+            ));
+        }
+        for (name, v) in [
+            ("bend_deg", s.bend_deg),
+            ("commanded_bend_deg", s.commanded_bend_deg),
+        ] {
+            if !v.is_finite() || v.abs() > 360.0 {
+                return Err(format!(
+                    "wire {wn}, step {}: {name} = {} is past ±360°",
+                    si + 1,
+                    crate::geom::compact(v)
+                ));
+            }
+        }
+    }
+    if let Some(k) = w.target_mm.iter().position(|p| p.iter().any(|&v| big(v))) {
+        return Err(format!(
+            "wire {wn}: target_mm point {} is past ±{MAX_PLAN_MM} mm or not finite",
+            k + 1
+        ));
+    }
+    Ok(())
 }
 
 /// Shortest round-trip representation of a finite f64 as a JSON number.
@@ -433,5 +498,32 @@ mod tests {
         assert!(e.contains("already exists"), "{e}");
         sample().write(&f, true).unwrap();
         assert!(BendPlan::read(&f).is_ok());
+    }
+
+    #[test]
+    fn magnitudes_past_the_bounds_are_refused() {
+        let check = |edit: &dyn Fn(&mut BendPlan), want: &str| {
+            let mut p = sample();
+            edit(&mut p);
+            let e = p.validate().unwrap_err();
+            assert!(e.contains(want), "{e}");
+        };
+        check(
+            &|p| p.wires[0].steps[0].feed_mm = 1e30,
+            "wire 1, step 1: feed_mm = 1e30",
+        );
+        check(
+            &|p| p.wires[0].steps[0].bend_deg = -1e9,
+            "bend_deg = -1e9 is past",
+        );
+        check(&|p| p.wires[0].target_mm[0][1] = 1e308, "target_mm point 1");
+        check(
+            &|p| {
+                let last = p.wires[0].steps.last().cloned().unwrap();
+                p.wires[0].steps = vec![last; MAX_PLAN_STEPS + 1];
+            },
+            "more than the 100000",
+        );
+        assert!(sample().validate().is_ok());
     }
 }
