@@ -87,15 +87,17 @@ fn options(args: &Args, profile: Profile, model_name: &str) -> anyhow::Result<Ki
 
 /// Run `wireart make`.
 pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
-    if !(args.size.is_finite() && args.size > 0.0) {
-        return Err(anyhow::anyhow!(
-            "--size must be a positive number of mm, not {}",
-            args.size
-        ))
-        .exit_code(Exit::Usage);
+    if let Some(model) = &args.model {
+        super::check_output(&args.output, &[model])?;
+    } else {
+        super::check_output(&args.output, &[])?;
     }
     // Everything that can be checked before the long stages is checked first.
     let profile = Profile::load(&args.profile).classified()?;
+    args.plan
+        .options(args.size)
+        .validate(&profile.limits())
+        .classified()?;
     let out = OutputDir::create(&args.output, ctx.force).classified()?;
     let bar = super::progress::Bar::new(ctx.quiet);
     let t = Instant::now();
@@ -103,7 +105,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     let load_s = t.elapsed().as_secs_f64();
     let opts = options(&args, profile, &model_name)?;
     let made = kit::make(&loaded.mesh, &opts, &bar).classified()?;
-    if made.report.colliding_bends > made.report.bends_by_hand && !args.plan.allow_collisions {
+    if made.report.colliding_bends > 0 && !args.plan.allow_collisions {
         return Err(anyhow::anyhow!(
             "the simulation finds {} bend(s) that swing the formed wire into the machine body; \
              nothing written (pass --allow-collisions to bend them by hand)",
