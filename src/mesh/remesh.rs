@@ -707,8 +707,11 @@ pub fn remesh(
     mark_features(&mut d, index, opts.feature_angle_deg, use_features, target);
     let min_area2 = 1e-6 * target * target;
     progress.start("remeshing", opts.iterations as u64);
+    // A needle (one vertex far out) would have its edges halved 32 times over: the work is
+    // bounded by the target instead, and what is still long stays long.
+    let max_vertices = 8 * opts.target_triangles.max(4) + work.vertices.len();
     for it in 0..opts.iterations {
-        split_long_edges(&mut d, hi);
+        split_long_edges(&mut d, hi, max_vertices);
         collapse_short_edges(&mut d, lo, hi);
         flip_to_valence(&mut d);
         relax_and_project(&mut d, index, use_features, target, min_area2);
@@ -744,8 +747,8 @@ fn mark_features(
 }
 
 /// Step 1: split edges longer than `hi` at their midpoints, longest first (repeat: halves may
-/// still be long).
-fn split_long_edges(d: &mut DynMesh, hi: f64) {
+/// still be long), until the mesh has `max_vertices`.
+fn split_long_edges(d: &mut DynMesh, hi: f64, max_vertices: usize) {
     for _ in 0..32 {
         let mut long: Vec<(f64, u32, u32)> = d
             .edges()
@@ -760,6 +763,9 @@ fn split_long_edges(d: &mut DynMesh, hi: f64) {
         }
         long.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
         for (_, a, b) in long {
+            if d.pos.len() >= max_vertices {
+                return;
+            }
             let p = nalgebra::center(&d.pos[a as usize], &d.pos[b as usize]);
             d.split(a, b, p);
         }
