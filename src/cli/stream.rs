@@ -330,7 +330,14 @@ fn stopped(e: SerialError, job: &StreamJob, port: &str, args: &Args) -> anyhow::
     let hint = match &e {
         SerialError::Machine { .. } => String::new(),
         SerialError::Reset { alarm, .. } => format!("; resume with: {}", resume(*alarm, None)),
-        SerialError::Unknown { item, .. } => unknown_hint(job, *item, &resume),
+        SerialError::Unknown { item, .. } => {
+            // The choice takes several lines; the error itself stays one line (cli::exit).
+            eprintln!("{}", unknown_hint(job, *item, &resume));
+            format!(
+                "; it cannot tell whether `{}` ran: go on with one of the commands above",
+                job.items[*item].cmd
+            )
+        }
         _ => format!("; resume with: {}", resume(false, None)),
     };
     anyhow::Error::new(e)
@@ -352,7 +359,7 @@ fn unknown_hint(
         None => "nothing: it was the last line".into(),
     };
     format!(
-        " without guessing. Look at the machine: if `{}` did not run at all, go on with:\n  {}\nif it ran in full, go on with:\n  {ran}\nif it stopped part way, finish that motion by hand (or start the wire over), then use the second command",
+        "wireart: the stream stopped without guessing. Look at the machine: if `{}` did not run at all, go on with:\n  {}\nif it ran in full, go on with:\n  {ran}\nif it stopped part way, finish that motion by hand (or start the wire over), then use the second command",
         it.cmd,
         resume(false, Some(at(it))),
     )
