@@ -30,9 +30,9 @@
 //!    without bound towards a hairpin, and judged whole it would remove the neighbours one by
 //!    one and unravel a tight turn into a chord.
 //! 4. **Refinement**: the span (stretch between two corners) farthest past its allowance gets a
-//!    new corner at that place (or its worst point, or its middle), if every straight stays legal
-//!    and the excess of the affected spans drops; repeated until every span is within its
-//!    allowance or no split helps. The allowance at a place is tolerance + the die's rounding of
+//!    new corner at that place (or its worst point, its middle, thirds or quarters: the first
+//!    of them that helps), if every straight stays legal and the excess of the affected spans
+//!    drops; repeated until every span is within its allowance or no split helps. The allowance at a place is tolerance + the die's rounding of
 //!    a sharp target corner the place lies within the setback of ([`crate::bend::rounding`]):
 //!    no corner can remove that rounding, so it is not refined for.
 //! 5. **Smoothed stand-in** ([`discretize_smoothed`], a fallback the planner tries when the
@@ -889,9 +889,13 @@ fn refine(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
         let lo = k.saturating_sub(1);
         let old_prev = (k > 0).then(|| excess(cs, k - 1));
         let old_next = (k + 2 < cs.len()).then(|| excess(cs, k + 1));
-        let mid = nearest_index(&w.s, 0.5 * (w.s[q.a] + w.s[q.b]), q.a, q.b);
+        // Candidates: the place farthest past, the worst point, then the middle and the
+        // thirds and quarters of the span (where the first are too close to a corner to be
+        // legal, one farther from it may still be).
+        let at = |f: f64| nearest_index(&w.s, w.s[q.a] + f * (w.s[q.b] - w.s[q.a]), q.a, q.b);
         let mut tried = Vec::new();
-        for cand in [fit.excess_i, fit.worst_i, mid] {
+        let fractions = [0.5, 1.0 / 3.0, 2.0 / 3.0, 0.25, 0.75].map(at);
+        for cand in [fit.excess_i, fit.worst_i].into_iter().chain(fractions) {
             if cand <= q.a || cand >= q.b || tried.contains(&cand) {
                 continue;
             }
