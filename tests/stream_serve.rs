@@ -75,6 +75,8 @@ fn serve(profile: &str, dir: &Path, extra: &[&str]) -> Served {
             "--once",
             "--process-ms",
             "0",
+            "--time-scale",
+            "0.1",
         ])
         .arg("--link")
         .arg(dir.join("bender"))
@@ -272,10 +274,71 @@ fn a_disconnect_resumes_and_forms_the_same_wire() {
 #[test]
 fn an_error_reply_stops_the_stream() {
     let (dir, prog) = setup("grbl");
-    let s = serve("grbl", dir.path(), &["--error-at", "7"]);
+    // The host sends each command line and, after a motion, its `G4 P0`: the first program
+    // line from the 7th line sent on gets the error.
+    let text = std::fs::read_to_string(&prog).unwrap();
+    let mut sent: Vec<bool> = Vec::new();
+    for l in text.lines() {
+        let c = wireart::machine::serial::wire_text(l, wireart::machine::serial::Protocol::Grbl);
+        if !c.is_empty() {
+            sent.push(true);
+            if wireart::machine::serial::host::is_motion(&c) {
+                sent.push(false);
+            }
+        }
+    }
+    let k = (6..sent.len()).find(|&k| sent[k]).unwrap() + 1;
+    let s = serve("grbl", dir.path(), &["--error-at", &k.to_string()]);
     let out = stream("grbl", &prog, &dir.path().join("bender"), dir.path(), &[]);
     assert_eq!(out.status.code(), Some(3));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("machine error at wire-01.gcode line"), "{err}");
+    assert!(err.contains("error:20"), "{err}");
     finish(s);
+}
+
+/// `--link` goes with the server: removed on SIGTERM and on Ctrl-C (SIGINT), and a second
+/// server refuses to take a link that points at a live device.
+#[test]
+fn the_link_is_removed_when_the_server_is_stopped() {
+    for signal in ["-TERM", "-INT"] {
+        let dir = tempfile::tempdir().unwrap();
+        let link = dir.path().join("bender");
+        let mut child = bin()
+            .args(["simulate", "--serve", "--profile", "grbl", "-q", "--link"])
+            .arg(&link)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut out = BufReader::new(child.stdout.take().unwrap());
+        let mut path = String::new();
+        out.read_line(&mut path).unwrap();
+        assert_eq!(
+            std::fs::read_link(&link).unwrap(),
+            PathBuf::from(path.trim()),
+            "the link points at the device"
+        );
+        let second = bin()
+            .args(["simulate", "--serve", "--profile", "grbl", "-q", "--link"])
+            .arg(&link)
+            .output()
+            .unwrap();
+        assert!(!second.status.success(), "a live link is not taken over");
+        assert!(String::from_utf8_lossy(&second.stderr).contains("already links"));
+        let killed = std::process::Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let t = Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            assert!(t.elapsed() < Duration::from_secs(30), "server did not stop");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        assert!(
+            std::fs::symlink_metadata(&link).is_err(),
+            "{signal}: the link was removed"
+        );
+    }
 }
