@@ -248,7 +248,8 @@ impl<E: LineExecutor> Device<E> {
         false
     }
 
-    /// Serve one connection: boot (the board resets when a host opens the port), then answer
+    /// Serve one connection: boot (the board resets when a host opens the port: modes back to
+    /// power-on, so a host must send its set-up lines again), then answer
     /// the host until it closes its end, an injected disconnect fires or `stop` is raised. When
     /// the host closes, the machine runs out what its planner holds (unless held).
     pub fn serve(
@@ -271,6 +272,10 @@ impl<E: LineExecutor> Device<E> {
             parsing: None,
             frozen: false,
         };
+        if self.opts.protocol != Protocol::Ack {
+            // Opening the port resets the board (DTR): the parser's modes are the power-on ones.
+            self.exec.reset();
+        }
         self.boot(&mut s, now);
         let end = self.serve_loop(port, stop, &mut s)?;
         if end == SessionEnd::HostClosed && !s.frozen {

@@ -22,7 +22,14 @@ struct Rig {
 
 fn rig(profile: &str, opts: DeviceOptions) -> Rig {
     let p = Profile::load(profile).unwrap();
-    let mut device = Device::new(SimMachine::new(&p, &SimOptions::default()), opts);
+    serve_in_thread(Device::new(
+        SimMachine::new(&p, &SimOptions::default()),
+        opts,
+    ))
+}
+
+/// Serve one connection of `device` in a thread.
+fn serve_in_thread(mut device: Device<SimMachine>) -> Rig {
     let mut pty = Pty::open().unwrap();
     let port = pty.slave.take().unwrap();
     let stop = Arc::new(AtomicBool::new(false));
@@ -369,4 +376,33 @@ fn marlin_m0_waits_for_m108() {
     assert_eq!(oks(&r.until(false_after(2))), 2);
     let d = r.stop();
     assert_eq!(d.stats.pauses, 1);
+}
+
+#[test]
+fn a_new_connection_resets_the_modes_so_the_set_up_must_be_sent_again() {
+    let p = Profile::load("grbl").unwrap();
+    let mut device = Device::new(
+        SimMachine::new(&p, &SimOptions::default()),
+        opts(Protocol::Grbl),
+    );
+    for _ in 0..2 {
+        let mut r = serve_in_thread(device);
+        r.until(|l| l.starts_with("Grbl"));
+        // Each of these sessions sends G91 first: each G1 X5 is an increment.
+        r.send("G91\nG1 X5 F6000\n");
+        assert_eq!(oks(&r.until(false_after(2))), 2);
+        r.send("G4 P0\n");
+        r.until(|l| l == "ok");
+        device = r.stop();
+    }
+    assert_eq!(device.stats.motions, 2, "G91 was sent again each time");
+    // This one does not: after the reset on opening, G1 X5 is absolute, to where X is.
+    let mut r = serve_in_thread(device);
+    r.until(|l| l.starts_with("Grbl"));
+    r.send("G1 X5 F6000\nG4 P0\n");
+    assert_eq!(oks(&r.until(false_after(2))), 2);
+    let d = r.stop();
+    assert_eq!(d.stats.motions, 3, "X5 absolute: back from 10 to 5");
+    let report = d.into_executor().finish();
+    assert!((report.fed_mm - 5.0).abs() < 1e-9, "fed {}", report.fed_mm);
 }
