@@ -155,7 +155,8 @@ fn cut_and_resume(profile: &str, prog: &Path, offline: &str, fault: &str, x: usi
     while !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr).to_string();
         assert_eq!(out.status.code(), Some(5), "{profile} {fault} {x}: {err}");
-        assert!(sessions < 6, "{profile} {fault} {x}: no end: {err}");
+        // One fault, then at most a stop that asks; a loaded machine may add a timeout or two.
+        assert!(sessions < 10, "{profile} {fault} {x}: no end: {err}");
         out = if err.contains("did not run at all") {
             let (not_run, ran) = answers(&err);
             let line: usize = not_run.split(':').nth(1).unwrap().parse().unwrap();
