@@ -110,6 +110,29 @@ fn without_cuts_a_kit_that_needs_them_fails_and_with_allow_collisions_pauses() {
     assert_eq!(r["bends_by_hand"], 0);
     assert!(r["joints_added"].as_u64().unwrap() > 0);
     assert!(r["wires"].as_u64().unwrap() > r["wires_before_cuts"].as_u64().unwrap());
+    // paths.obj shows the pieces: one polyline per wire as bent.
+    let obj = std::fs::read_to_string(dir.path().join("cut/paths.obj")).unwrap();
+    let polylines = obj.lines().filter(|l| l.starts_with("l ")).count() as u64;
+    assert_eq!(polylines, r["wires"].as_u64().unwrap());
+    // In the model's coordinates: the plan's target point over the wire's scale.
+    let plan = read_json(&dir.path().join("cut/plan.json"));
+    let w = &plan["wires"][0];
+    let scale = w["mm_per_unit"].as_f64().unwrap();
+    let v: Vec<f64> = obj
+        .lines()
+        .find(|l| l.starts_with("v "))
+        .unwrap()
+        .split_whitespace()
+        .skip(1)
+        .map(|t| t.parse().unwrap())
+        .collect();
+    for k in 0..3 {
+        let want = w["target_mm"][0][k].as_f64().unwrap() / scale;
+        assert!(
+            (v[k] - want).abs() < 1e-9 * scale.max(1.0),
+            "{v:?} vs {want}"
+        );
+    }
 }
 
 #[test]

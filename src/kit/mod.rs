@@ -10,6 +10,7 @@
 //! the benchmark calls the same function, so the two cannot drift apart. Nothing is written
 //! until [`Kit::write`], which fills an [`OutputDir`] and moves it into place whole.
 
+mod pieces;
 mod report;
 
 pub use report::{KitReport, MeshCounts, NetworkCounts, Simulation};
@@ -338,7 +339,7 @@ impl Kit {
         let put = |name: &str, bytes: &[u8]| write_atomic(&dir.join(name), bytes, true);
         put("network.json", self.network.to_json_string().as_bytes())?;
         put("network.obj", self.network.to_obj_string().as_bytes())?;
-        put("paths.obj", self.paths.to_obj_string().as_bytes())?;
+        put("paths.obj", pieces::pieces_obj(&self.plan).as_bytes())?;
         put("plan.json", self.plan.to_json_string().as_bytes())?;
         for p in &self.programs {
             put(&p.file_name, p.text.as_bytes())?;
