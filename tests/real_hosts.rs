@@ -56,7 +56,9 @@ fn host_forms_the_offline_wire(profile: &str, program: &Path, script: &str, baud
     let o = bin()
         .arg("simulate")
         .arg(program)
-        .args(["--profile", profile, "-q", "-o"])
+        // The golden chair bends into the bundled body at one step (planned with
+        // --allow-collisions, so the program pauses there for the bend by hand).
+        .args(["--profile", profile, "--allow-collisions", "-q", "-o"])
         .arg(&offline)
         .output()
         .unwrap();
@@ -114,9 +116,19 @@ fn host_forms_the_offline_wire(profile: &str, program: &Path, script: &str, baud
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     let serial = &r["serial"];
+    // Every pause of the program (the by-hand bend, the cut) was held and released.
+    let pauses = std::fs::read_to_string(program)
+        .unwrap()
+        .lines()
+        .filter(|l| l.trim() == "M0")
+        .count();
     assert_eq!(
-        serial["pauses"], 1,
-        "{profile}: the cut pause was released: {serial}"
+        pauses, 2,
+        "the golden chair pauses for its by-hand bend and its cut"
+    );
+    assert_eq!(
+        serial["pauses"], pauses,
+        "{profile}: a pause was not released: {serial}"
     );
     assert!(serial["motions"].as_u64().unwrap() > 10, "{serial}");
     assert_eq!(serial["dropped_lines"], 0, "{serial}");
