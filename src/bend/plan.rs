@@ -106,6 +106,26 @@ pub struct WirePlan {
 }
 
 impl WirePlan {
+    /// A test wire around `steps`: scale 1, the bundled die radius (2.8 mm), a 1-unit target,
+    /// 100 mm developed and 140 mm cut, no joints. The fixture of the emitter's and the
+    /// program reader's tests.
+    #[cfg(test)]
+    pub(crate) fn with_steps(steps: Vec<Step>) -> WirePlan {
+        WirePlan {
+            start: None,
+            mm_per_unit: 1.0,
+            bend_radius_mm: 2.8,
+            target_mm: vec![[0.0; 3], [1.0, 0.0, 0.0]],
+            developed_length_mm: 100.0,
+            cut_length_mm: 140.0,
+            deviation_mm: 0.0,
+            warnings: vec![],
+            steps,
+            joints: vec![],
+            by_hand: vec![],
+        }
+    }
+
     /// The number of bends: the steps whose bend is not 0 (the last step never bends).
     pub fn bend_count(&self) -> usize {
         self.steps.iter().filter(|s| s.bend_deg != 0.0).count()

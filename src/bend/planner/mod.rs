@@ -309,7 +309,7 @@ impl PlanOptions {
     }
 }
 
-/// See [`PlanOptions::validate`].
+/// The checks of [`PlanOptions::validate`], option by option.
 fn check_options(o: &PlanOptions, limits: &MachineLimits) -> Result<(), PlanError> {
     let within = |name: &'static str, v: f64, lo: f64, hi: f64, what: &str| {
         if v.is_finite() && (lo..=hi).contains(&v) {

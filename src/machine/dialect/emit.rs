@@ -546,19 +546,7 @@ mod tests {
     }
 
     fn wire(steps: Vec<Step>) -> WirePlan {
-        WirePlan {
-            start: None,
-            mm_per_unit: 1.0,
-            bend_radius_mm: 2.8,
-            target_mm: vec![[0.0; 3], [1.0, 0.0, 0.0]],
-            developed_length_mm: 100.0,
-            cut_length_mm: 140.0,
-            deviation_mm: 0.0,
-            warnings: vec![],
-            steps,
-            joints: vec![],
-            by_hand: vec![],
-        }
+        WirePlan::with_steps(steps)
     }
 
     #[test]

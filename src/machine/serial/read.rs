@@ -206,16 +206,8 @@ mod tests {
     use crate::machine::serial::{wire_text, Protocol};
 
     fn wire(steps: &[(f64, f64, f64, f64)]) -> WirePlan {
-        WirePlan {
-            start: None,
-            mm_per_unit: 1.0,
-            bend_radius_mm: 2.8,
-            target_mm: vec![[0.0; 3], [1.0, 0.0, 0.0]],
-            developed_length_mm: 100.0,
-            cut_length_mm: 140.0,
-            deviation_mm: 0.0,
-            warnings: vec![],
-            steps: steps
+        WirePlan::with_steps(
+            steps
                 .iter()
                 .map(
                     |&(feed_mm, rotate_deg, bend_deg, commanded_bend_deg)| Step {
@@ -226,9 +218,7 @@ mod tests {
                     },
                 )
                 .collect(),
-            joints: vec![],
-            by_hand: vec![],
-        }
+        )
     }
 
     #[test]
