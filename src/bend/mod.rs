@@ -13,6 +13,7 @@ pub(crate) mod limits;
 pub mod plan;
 pub(crate) mod planner;
 pub(crate) mod rounding;
+pub mod springback_fit;
 pub(crate) mod steps;
 
 pub use body::{Body, Shape};

@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod calibrate;
 mod emit;
 mod eval;
 pub mod exit;
@@ -79,6 +80,8 @@ enum Command {
     Eval(eval::Args),
     /// From a model to a fabrication kit in one command.
     Make(make::Args),
+    /// Measure a machine's springback with a test coupon and write a fitted profile.
+    Calibrate(calibrate::Args),
 }
 
 /// Refuse an output path that is one of `inputs`, holds one, or is (or holds) the current
@@ -123,6 +126,7 @@ pub fn main() -> ExitCode {
         Command::Tubes(a) => tubes::run(a, ctx),
         Command::Eval(a) => eval::run(a, ctx),
         Command::Make(a) => make::run(a, ctx),
+        Command::Calibrate(a) => calibrate::run(a, ctx),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,8 +1,10 @@
 //! Machines: profiles, the program type, dialects (emit and parse), the simulator and serial
 //! streaming. One [`program::Program`] feeds every output.
 
+pub mod coupon;
 pub mod dialect;
 pub mod profile;
+pub mod profile_edit;
 pub mod program;
 pub mod serial;
 pub mod sim;
