@@ -3,13 +3,14 @@
 //!
 //! ```text
 //! mesh -> network (edges | patches) -> paths -> plan -> per wire: program -> simulation
-//!      -> sheets, preview, tubes, silhouette evaluation -> report
+//!      -> sheets, preview, tubes, viewer, silhouette evaluation -> report
 //! ```
 //!
 //! `wireart make` maps its arguments to [`KitOptions`], calls [`make`] and prints the summary;
 //! the benchmark calls the same function, so the two cannot drift apart. Nothing is written
 //! until [`Kit::write`], which fills an [`OutputDir`] and moves it into place whole.
 
+mod formed;
 mod pieces;
 mod report;
 
@@ -29,6 +30,7 @@ use crate::paths::{self, Length, PathError, PathOptions, PathSet};
 use crate::progress::Progress;
 use crate::sheet::preview::{preview_svg, Scene};
 use crate::sheet::tubes::{tube_mesh, TubeOptions};
+use crate::sheet::viewer::{viewer_html, FormedWire};
 use crate::sheet::{png, sheets, SheetError, SheetOptions, SheetPage};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -134,6 +136,8 @@ pub struct WireProgram {
     /// The gap at each joint of the wire: the formed wire's distance from the joint's target
     /// point after the wire's own rigid placement, mm ([`crate::machine::sim::JunctionGap`]).
     pub junction_gaps_mm: Vec<f64>,
+    /// The formed wire and the die's position on it after each step (for the viewer).
+    pub formed: FormedWire,
 }
 
 /// Every artefact of a kit, in memory.
@@ -157,6 +161,8 @@ pub struct Kit {
     pub preview_png: Vec<u8>,
     /// The wires as tubes (OBJ text).
     pub tubes_obj: String,
+    /// The interactive viewer (`viewer.html`).
+    pub viewer_html: String,
     /// The silhouette evaluation.
     pub eval: EvalReport,
     /// The report (`report.json`).
@@ -208,6 +214,8 @@ pub fn make(mesh: &Mesh, opts: &KitOptions, progress: &dyn Progress) -> Result<K
     let preview_svg = preview_svg(&scene(mesh, &plan, &opts.model_name), &Default::default())?;
     let preview_png = png::render(&preview_svg, 1200)?.png().to_vec();
     let tubes_obj = tubes(&plan, &opts.profile);
+    let formed: Vec<FormedWire> = programs.iter().map(|p| p.formed.clone()).collect();
+    let viewer_html = viewer_html(&opts.model_name, &plan.wires, &formed);
     timer.lap("sheets+preview");
     let eval = eval::evaluate(mesh, &network, &opts.model_name, &opts.eval)?;
     timer.lap("eval");
@@ -224,6 +232,7 @@ pub fn make(mesh: &Mesh, opts: &KitOptions, progress: &dyn Progress) -> Result<K
         preview_svg,
         preview_png,
         tubes_obj,
+        viewer_html,
         eval,
         report,
         times: timer.stages,
@@ -286,6 +295,7 @@ fn programs(plan: &BendPlan, profile: &Profile) -> Result<Vec<WireProgram>, KitE
                 .count(),
             violations: run.violations.len(),
             junction_gaps_mm: cmp.junction_gaps.iter().map(|g| g.gap_mm).collect(),
+            formed: formed::formed_wire(&run, wire, profile.bending.die_radius_mm),
         });
     }
     Ok(out)
@@ -349,6 +359,7 @@ impl Kit {
         put("preview.svg", self.preview_svg.as_bytes())?;
         put("preview.png", &self.preview_png)?;
         put("tubes.obj", self.tubes_obj.as_bytes())?;
+        put("viewer.html", self.viewer_html.as_bytes())?;
         put("report.json", pretty(&self.report).as_bytes())?;
         Ok(out.commit()?)
     }

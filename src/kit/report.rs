@@ -257,6 +257,7 @@ fn files(wires: usize, pages: &[SheetPage]) -> Vec<String> {
         "preview.svg",
         "preview.png",
         "tubes.obj",
+        "viewer.html",
         "report.json",
     ]
     .iter()

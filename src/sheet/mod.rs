@@ -6,6 +6,7 @@
 //!   ([`flat`], tiled with alignment marks).
 //! * [`preview`]: front, side, top and isometric views of polylines (SVG; PNG via [`png`]).
 //! * [`tubes`]: a tube mesh (spheres, cylinders, end tori) of polylines, as OBJ.
+//! * [`viewer`]: the kit as one self-contained interactive HTML page.
 
 pub mod flat;
 pub mod labels;
@@ -15,6 +16,7 @@ pub mod png;
 pub mod preview;
 pub(crate) mod table;
 pub mod tubes;
+pub mod viewer;
 pub(crate) mod views;
 pub(crate) mod wire;
 pub mod wires;
