@@ -19,6 +19,8 @@ pub struct Args {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    pub threads: super::threads::ThreadsArg,
 }
 
 /// Run `wireart eval`.

@@ -28,6 +28,8 @@ pub struct Args {
     pub edges: super::generate_edges::EdgesArgs,
     #[command(flatten)]
     pub patches: super::generate_patches::PatchesArgs,
+    #[command(flatten)]
+    pub threads: super::threads::ThreadsArg,
 }
 
 /// Run `wireart generate`: load the mesh, dispatch by method, write the network.

@@ -50,6 +50,8 @@ pub struct Args {
     pub paths: PathsStageArgs,
     #[command(flatten)]
     pub plan: PlanStageArgs,
+    #[command(flatten)]
+    pub threads: super::threads::ThreadsArg,
 }
 
 fn load_model(model: Option<&Path>) -> anyhow::Result<(Loaded, String)> {

@@ -24,6 +24,7 @@ mod sheet;
 mod signals;
 mod simulate;
 mod stream;
+mod threads;
 mod tubes;
 
 /// Turn 3D models into wire sculptures and CNC wire-bending programs.
@@ -92,6 +93,19 @@ pub fn guard_same(a: &std::path::Path, b: &std::path::Path) -> bool {
     wireart::output::guard::resolve(a) == wireart::output::guard::resolve(b)
 }
 
+impl Command {
+    /// The `--threads` of a command that does heavy work.
+    fn threads(&self) -> Option<usize> {
+        match self {
+            Command::Generate(a) => a.threads.threads,
+            Command::Plan(a) => a.threads.threads,
+            Command::Eval(a) => a.threads.threads,
+            Command::Make(a) => a.threads.threads,
+            _ => None,
+        }
+    }
+}
+
 /// Does this command serve the simulated device (`simulate --serve`), which handles its own
 /// interrupts?
 fn serves(command: &Command) -> bool {
@@ -108,6 +122,7 @@ pub fn main() -> ExitCode {
     if !matches!(cli.command, Command::Stream(_)) && !serves(&cli.command) {
         signals::install();
     }
+    threads::init(cli.command.threads());
     let result = match cli.command {
         Command::Info(a) => info::run(a, ctx),
         Command::Generate(a) => generate::run(a, ctx),

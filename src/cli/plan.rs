@@ -62,6 +62,8 @@ pub struct Args {
     pub output: PathBuf,
     #[command(flatten)]
     pub stage: PlanStageArgs,
+    #[command(flatten)]
+    pub threads: super::threads::ThreadsArg,
 }
 
 /// Run `wireart plan`.

@@ -17,8 +17,9 @@
 //!
 //! Every iteration recomputes the nearest-neighbour correspondences, sums the weighted
 //! energies and their exact gradients, and takes one Adam step with an exponentially decaying
-//! learning rate. Everything runs in a fixed order on one thread, so the result depends only
-//! on the inputs.
+//! learning rate. The energies run their independent items (nearest-neighbour queries, views,
+//! samples) in parallel on rayon's pool, but every sum is taken in a fixed order, so the
+//! result depends only on the inputs, never on the thread count.
 
 use super::coons::{Basis, SurfaceGrad};
 use super::energy::smooth::Seams;

@@ -19,6 +19,7 @@ use super::coons::Surface;
 use crate::geom::{Point3, Vec3};
 use kiddo::immutable::float::kdtree::ImmutableKdTree;
 use kiddo::SquaredEuclidean;
+use rayon::prelude::*;
 
 /// A k-d tree over 3D points (kiddo), indices as `u64`.
 pub type Tree = ImmutableKdTree<f64, u64, 3, 32>;
@@ -81,13 +82,22 @@ pub struct Matches {
 impl Matches {
     /// Compute correspondences; `plane` is the mirror plane for the symmetry energy, if any.
     pub fn new(surf: &Surface, target: &Target, plane: Option<&symmetry::Plane>) -> Matches {
+        // Each query is its own task; `collect` keeps the input order.
         let stree = tree_of(&surf.pos);
-        let s2t = surf.pos.iter().map(|p| nearest(&target.tree, p)).collect();
-        let t2s = target.points.iter().map(|p| nearest(&stree, p)).collect();
+        let s2t = surf
+            .pos
+            .par_iter()
+            .map(|p| nearest(&target.tree, p))
+            .collect();
+        let t2s = target
+            .points
+            .par_iter()
+            .map(|p| nearest(&stree, p))
+            .collect();
         let mirror = match plane {
             Some(pl) => surf
                 .pos
-                .iter()
+                .par_iter()
                 .map(|p| nearest(&stree, &pl.reflect(p)))
                 .collect(),
             None => Vec::new(),

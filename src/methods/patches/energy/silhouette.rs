@@ -14,9 +14,10 @@
 //! projection (5 % margin).
 
 use super::Target;
-use crate::geom::Point3;
+use crate::geom::{Point3, Vec3};
 use crate::methods::patches::coons::{Surface, SurfaceGrad};
 use crate::raster::{Frame, View};
+use rayon::prelude::*;
 
 /// Image resolution (pixels per side).
 pub const RES: usize = 64;
@@ -117,32 +118,40 @@ fn kernel(c: f64) -> (i64, [f64; 7], [f64; 7]) {
     (c0, w, dw)
 }
 
-/// Splat weighted points into the density images of the views.
-fn density(views: &[SilView], points: &[Point3], weights: &dyn Fn(usize) -> f64) -> Vec<Vec<f64>> {
-    let mut img: Vec<Vec<f64>> = views.iter().map(|_| vec![0.0; RES * RES]).collect();
-    for (sv, im) in views.iter().zip(img.iter_mut()) {
-        let inv_px = 1.0 / sv.pixel_area();
-        for (i, p) in points.iter().enumerate() {
-            let a = weights(i) * inv_px;
-            let (x, y) = sv.pixel(p);
-            let (x0, wx, _) = kernel(x);
-            let (y0, wy, _) = kernel(y);
-            for (dy, wyv) in wy.iter().enumerate() {
-                let py = y0 + dy as i64;
-                if py < 0 || py >= RES as i64 {
-                    continue;
-                }
-                for (dx, wxv) in wx.iter().enumerate() {
-                    let px = x0 + dx as i64;
-                    if px < 0 || px >= RES as i64 {
+/// Splat weighted points into the density images of the views, one view per task (each
+/// image is summed over the points in their order, whatever the thread count).
+fn density(
+    views: &[SilView],
+    points: &[Point3],
+    weights: &(dyn Fn(usize) -> f64 + Sync),
+) -> Vec<Vec<f64>> {
+    views
+        .par_iter()
+        .map(|sv| {
+            let mut im = vec![0.0; RES * RES];
+            let inv_px = 1.0 / sv.pixel_area();
+            for (i, p) in points.iter().enumerate() {
+                let a = weights(i) * inv_px;
+                let (x, y) = sv.pixel(p);
+                let (x0, wx, _) = kernel(x);
+                let (y0, wy, _) = kernel(y);
+                for (dy, wyv) in wy.iter().enumerate() {
+                    let py = y0 + dy as i64;
+                    if py < 0 || py >= RES as i64 {
                         continue;
                     }
-                    im[py as usize * RES + px as usize] += a * wxv * wyv;
+                    for (dx, wxv) in wx.iter().enumerate() {
+                        let px = x0 + dx as i64;
+                        if px < 0 || px >= RES as i64 {
+                            continue;
+                        }
+                        im[py as usize * RES + px as usize] += a * wxv * wyv;
+                    }
                 }
             }
-        }
-    }
-    img
+            im
+        })
+        .collect()
 }
 
 impl Silhouettes {
@@ -172,54 +181,81 @@ impl Silhouettes {
     }
 
     /// Value of Eq. 12; adds `weight × ∂E/∂(S, a)` to `g`.
+    ///
+    /// Parallel and deterministic: the views' residuals are computed one view per task and
+    /// their energies summed in view order; the gradient is taken one sample per task, each
+    /// summing its views in view order.
     pub fn energy(&self, surf: &Surface, weight: f64, g: &mut SurfaceGrad) -> f64 {
         let d = density(&self.views, &surf.pos, &|i| surf.area[i]);
         // Eq. 12 and ∂E/∂D per pixel.
         let norm = 1.0 / (self.views.len() * RES * RES) as f64;
-        let mut e = 0.0;
-        let mut g_d: Vec<Vec<f64>> = self.views.iter().map(|_| vec![0.0; RES * RES]).collect();
-        for k in 0..self.views.len() {
-            for p in 0..RES * RES {
-                let o = 1.0 - (-KAPPA * d[k][p]).exp();
-                let r = o - self.target[k][p];
-                e += norm * r * r;
-                g_d[k][p] = norm * 2.0 * r * KAPPA * (1.0 - o);
-            }
-        }
+        let per_view: Vec<(f64, Vec<f64>)> = d
+            .par_iter()
+            .zip(&self.target)
+            .map(|(dk, tk)| {
+                let mut e = 0.0;
+                let g_d = dk
+                    .iter()
+                    .zip(tk)
+                    .map(|(&dp, &tp)| {
+                        let o = 1.0 - (-KAPPA * dp).exp();
+                        let r = o - tp;
+                        e += norm * r * r;
+                        norm * 2.0 * r * KAPPA * (1.0 - o)
+                    })
+                    .collect();
+                (e, g_d)
+            })
+            .collect();
+        let e = per_view.iter().map(|(e, _)| e).sum();
         // Back through the splat: ∂D/∂q (pixel coordinates; ∂q/∂S = scale · (right, up))
         // and ∂D/∂a.
-        for (sv, gdk) in self.views.iter().zip(&g_d) {
-            let inv_px = 1.0 / sv.pixel_area();
-            let s = sv.frame.scale;
-            for (i, p) in surf.pos.iter().enumerate() {
-                let a = surf.area[i] * inv_px;
-                let (x, y) = sv.pixel(p);
-                let (x0, wx, dwx) = kernel(x);
-                let (y0, wy, dwy) = kernel(y);
-                let (mut gx, mut gy, mut gw) = (0.0, 0.0, 0.0);
-                for dy in 0..7 {
-                    let py = y0 + dy as i64;
-                    if py < 0 || py >= RES as i64 {
-                        continue;
-                    }
-                    let row = py as usize * RES;
-                    for dx in 0..7 {
-                        let px = x0 + dx as i64;
-                        if px < 0 || px >= RES as i64 {
-                            continue;
-                        }
-                        let gd = gdk[row + px as usize];
-                        gw += gd * wx[dx] * wy[dy];
-                        gx += gd * dwx[dx] * wy[dy];
-                        gy += gd * wx[dx] * dwy[dy];
-                    }
+        g.pos
+            .par_iter_mut()
+            .zip(g.area.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (gp, ga))| {
+                for (sv, (_, gdk)) in self.views.iter().zip(&per_view) {
+                    let (dp, da) = splat_gradient(sv, gdk, &surf.pos[i], surf.area[i], weight);
+                    *gp += dp;
+                    *ga += da;
                 }
-                g.pos[i] += (sv.view.right * gx + sv.view.up * gy) * (a * s * weight);
-                g.area[i] += gw * inv_px * weight;
-            }
-        }
+            });
         e
     }
+}
+
+/// `weight ×` the gradient of `Σ_p gdk(p) D(p)` with respect to one sample's position `p`
+/// and area weight `area` through its splat in view `sv`.
+fn splat_gradient(sv: &SilView, gdk: &[f64], p: &Point3, area: f64, weight: f64) -> (Vec3, f64) {
+    let inv_px = 1.0 / sv.pixel_area();
+    let s = sv.frame.scale;
+    let a = area * inv_px;
+    let (x, y) = sv.pixel(p);
+    let (x0, wx, dwx) = kernel(x);
+    let (y0, wy, dwy) = kernel(y);
+    let (mut gx, mut gy, mut gw) = (0.0, 0.0, 0.0);
+    for dy in 0..7 {
+        let py = y0 + dy as i64;
+        if py < 0 || py >= RES as i64 {
+            continue;
+        }
+        let row = py as usize * RES;
+        for dx in 0..7 {
+            let px = x0 + dx as i64;
+            if px < 0 || px >= RES as i64 {
+                continue;
+            }
+            let gd = gdk[row + px as usize];
+            gw += gd * wx[dx] * wy[dy];
+            gx += gd * dwx[dx] * wy[dy];
+            gy += gd * wx[dx] * dwy[dy];
+        }
+    }
+    (
+        (sv.view.right * gx + sv.view.up * gy) * (a * s * weight),
+        gw * inv_px * weight,
+    )
 }
 
 #[cfg(test)]
