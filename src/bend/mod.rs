@@ -9,6 +9,7 @@ pub(crate) mod developed;
 pub(crate) mod discretize;
 pub(crate) mod error;
 pub mod frame;
+pub mod hand_roll;
 pub(crate) mod limits;
 pub mod plan;
 pub(crate) mod planner;

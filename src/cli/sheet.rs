@@ -73,6 +73,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             || args.plan.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         ),
+        hand_rolls: profile.as_ref().is_some_and(|p| p.axes.manual_roll),
     };
     let pages = sheets(&plan, &opts).classified()?;
     let dir = OutputDir::create(&args.output, ctx.force)?;

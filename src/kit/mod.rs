@@ -307,6 +307,7 @@ fn sheet_options(profile: &Profile) -> SheetOptions {
         source_name: "plan.json".into(),
         wire_diameter_mm: Some(profile.wire.diameter_mm),
         material: Some(profile.wire.material.clone()),
+        hand_rolls: profile.axes.manual_roll,
         ..SheetOptions::default()
     }
 }

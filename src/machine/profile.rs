@@ -260,6 +260,10 @@ impl SpringbackSpec {
 pub struct AxesSection {
     /// True when the machine can roll the wire about its axis.
     pub can_rotate: bool,
+    /// A machine without a roll axis whose operator rolls the wire by hand: before each roll
+    /// the program pauses and says the angle to turn (default false).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub manual_roll: bool,
     /// True when the roll axis turns without end (no range).
     #[serde(default)]
     pub rotate_continuous: bool,
@@ -533,8 +537,12 @@ impl Profile {
         self.bending.springback.model()
     }
 
-    /// Roll axis range as absolute positions in degrees; `None` when continuous.
+    /// Roll axis range as absolute positions in degrees; `None` when continuous (or rolled by
+    /// hand, which has no end stops).
     pub fn rotate_range_deg(&self) -> Option<(f64, f64)> {
+        if self.axes.manual_roll {
+            return None;
+        }
         if !self.axes.can_rotate {
             return Some((0.0, 0.0));
         }
@@ -556,7 +564,7 @@ impl Profile {
             min_straight_mm: self.bending.min_straight_mm,
             max_bend_deg: self.bending.max_bend_deg,
             bends_both_ways: self.bending.both_directions,
-            can_rotate: self.axes.can_rotate,
+            can_rotate: self.axes.can_rotate || self.axes.manual_roll,
             rotate_range_deg: self.rotate_range_deg(),
             stock_length_mm: self.wire.stock_length_mm,
             grip_mm: self.wire.grip_mm,
@@ -679,6 +687,13 @@ impl Profile {
                     ),
                 ));
             }
+        }
+        if a.can_rotate && a.manual_roll {
+            return Err((
+                "axes.manual_roll".into(),
+                "true".into(),
+                "must be false when can_rotate = true (the machine rolls the wire itself)".into(),
+            ));
         }
         if !a.can_rotate && a.rotate_continuous {
             return Err((
@@ -842,7 +857,7 @@ mod tests {
             assert_eq!(&back, p);
             let l = p.limits();
             assert_eq!(l.die_radius_mm, p.bending.die_radius_mm);
-            assert_eq!(l.can_rotate, p.axes.can_rotate);
+            assert_eq!(l.can_rotate, p.axes.can_rotate || p.axes.manual_roll);
         }
         let planar = Profile::load("planar").unwrap();
         assert!(!planar.axes.can_rotate && planar.bending.both_directions);

@@ -4,11 +4,13 @@
 //!   (`overview`), per wire a page with views, bend table and junction labels (`wire`,
 //!   continued over pages by `table`), and for a planar wire a full-size drawing to bend over
 //!   ([`flat`], tiled with alignment marks).
+//! * [`hand_rolls`]: for a machine rolled by hand, a protractor and the table of hand rolls.
 //! * [`preview`]: front, side, top and isometric views of polylines (SVG; PNG via [`png`]).
 //! * [`tubes`]: a tube mesh (spheres, cylinders, end tori) of polylines, as OBJ.
 //! * [`viewer`]: the kit as one self-contained interactive HTML page.
 
 pub mod flat;
+pub mod hand_rolls;
 pub mod labels;
 pub(crate) mod overview;
 pub mod page;
@@ -74,6 +76,9 @@ pub struct SheetOptions {
     pub material: Option<String>,
     /// Name of the plan file, printed in the footer and used in error messages.
     pub source_name: String,
+    /// The machine is rolled by hand (`axes.manual_roll`): add the protractor and the table of
+    /// hand rolls ([`hand_rolls`]).
+    pub hand_rolls: bool,
 }
 
 impl Default for SheetOptions {
@@ -84,6 +89,7 @@ impl Default for SheetOptions {
             wire_diameter_mm: None,
             material: None,
             source_name: "plan".into(),
+            hand_rolls: false,
         }
     }
 }
@@ -241,6 +247,15 @@ pub fn sheets(plan: &BendPlan, opts: &SheetOptions) -> Result<Vec<SheetPage>, Sh
             format!("00-overview-{}.svg", k + 1)
         };
         out.push(SheetPage { file_name, svg });
+    }
+    if opts.hand_rolls {
+        for (k, svg) in hand_rolls::hand_roll_pages(plan, opts.paper)
+            .into_iter()
+            .enumerate()
+        {
+            let file_name = format!("00-hand-rolls-{}.svg", k + 1);
+            out.push(SheetPage { file_name, svg });
+        }
     }
     for (i, w) in plan.wires.iter().enumerate() {
         for (k, svg) in wire::wire_pages(plan, i, &jn, opts).into_iter().enumerate() {

@@ -116,7 +116,7 @@ fn planar_target(
                 format!(
                     "the wire is not planar (a point is {off:.3} mm off its best-fit plane, \
                      tolerance {tol:.3} mm) and machine '{}' cannot rotate the wire; use a \
-                     profile with a roll axis",
+                     profile with a roll axis, or set axes.manual_roll = true to turn it by hand",
                     lim.profile
                 ),
             ));

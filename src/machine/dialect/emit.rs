@@ -3,6 +3,7 @@
 //! stroke, then the park, the pause for the cut and the footer.
 
 use super::{letters, template};
+use crate::bend::hand_roll::hand_rolls;
 use crate::bend::plan::{Step, WirePlan};
 use crate::geom::normalize_deg;
 use crate::machine::profile::{CommentStyle, Positioning, Profile};
@@ -141,7 +142,13 @@ struct Writer<'a> {
     feed_pos: f64,
     roll_pos: f64,
     pin_pos: f64,
+    /// `axes.manual_roll`: the hand roll before each (0-based) step that has one.
+    hand_rolls: std::collections::BTreeMap<usize, f64>,
 }
+
+/// The comment that tells the simulator (and the operator) a hand roll follows:
+/// `HAND ROLL +35.000`, then the profile's pause.
+pub const HAND_ROLL_MARK: &str = "HAND ROLL ";
 
 impl Writer<'_> {
     fn push(&mut self, text: String) -> Result<(), EmitError> {
@@ -262,6 +269,11 @@ pub fn emit(
         feed_pos: 0.0,
         roll_pos: 0.0,
         pin_pos: 0.0,
+        hand_rolls: if profile.axes.manual_roll {
+            hand_rolls(&wire.steps).into_iter().collect()
+        } else {
+            Default::default()
+        },
     };
     let bends = wire.bend_count();
     // 1. The comment block.
@@ -436,10 +448,13 @@ impl Writer<'_> {
         Ok(())
     }
 
-    /// Roll, when it does not round to nothing: refused on a machine without a roll axis and
-    /// outside the roll axis' range.
+    /// Roll, when it does not round to nothing: by hand on a machine rolled by hand, refused on
+    /// one without a roll axis and outside the roll axis' range.
     fn roll(&mut self, roll: f64, step: usize) -> Result<(), EmitError> {
         let profile = self.profile;
+        if profile.axes.manual_roll {
+            return self.by_hand_roll(step);
+        }
         let prec = profile.dialect.precision;
         if format_number(roll, prec).parse::<f64>().unwrap_or(roll) == 0.0 {
             return Ok(());
@@ -465,6 +480,29 @@ impl Writer<'_> {
             }
         }
         self.axis_move(Axis::Roll, roll)?;
+        Ok(())
+    }
+
+    /// A roll on a machine rolled by hand ([`crate::bend::hand_roll`]): before the step that
+    /// has one, a comment giving the angle and the profile's pause. +φ turns local +Y toward
+    /// +Z about the wire's +X (out of the machine): counter-clockwise seen from the wire's end.
+    fn by_hand_roll(&mut self, step: usize) -> Result<(), EmitError> {
+        let Some(&phi) = self.hand_rolls.get(&(step - 1)) else {
+            return Ok(());
+        };
+        self.comment(&format!("{HAND_ROLL_MARK}{phi:+.3}"))?;
+        let way = if phi > 0.0 {
+            "counter-clockwise"
+        } else {
+            "clockwise"
+        };
+        self.comment(&format!(
+            "turn the wire {} deg {way} seen from its end, then resume",
+            format_number(phi.abs(), 1)
+        ))?;
+        for l in &self.profile.dialect.pause {
+            self.push(l.clone())?;
+        }
         Ok(())
     }
 
@@ -620,10 +658,27 @@ mod tests {
     }
 
     #[test]
-    fn planar_refuses_rolls_and_emits_absolute_feed() {
-        let p = Profile::load("planar").unwrap();
-        let bad = wire(vec![step(10.0, 90.0, 30.0, 31.9)]);
-        let e = emit(&bad, 2, 3, &p).unwrap_err();
+    fn planar_rolls_by_hand_or_refuses_and_emits_absolute_feed() {
+        let mut p = Profile::load("planar").unwrap();
+        let rolled = wire(vec![
+            step(10.0, 90.0, 30.0, 31.9),
+            step(10.0, 0.3, 30.0, 31.9),
+            step(10.0, -0.4, 30.0, 31.9),
+        ]);
+        // Rolled by hand: feed, then the pause with the angle, then the bend; the 0.3° and
+        // −0.4° rolls are carried (−0.1° in all) and never paused for.
+        let text = emit(&rolled, 2, 3, &p).unwrap().to_text();
+        assert!(
+            text.contains(
+                "G1 X10.00 F1500\n; HAND ROLL +90.000\n\
+                 ; turn the wire 90.0 deg counter-clockwise seen from its end, then resume\n\
+                 M0\nG1 Z31.90 F3000\n"
+            ),
+            "{text}"
+        );
+        assert_eq!(text.matches("HAND ROLL").count(), 1, "{text}");
+        p.axes.manual_roll = false;
+        let e = emit(&rolled, 2, 3, &p).unwrap_err();
         assert!(
             e.to_string().starts_with("wire 2, step 1: roll of 90.000°"),
             "{e}"

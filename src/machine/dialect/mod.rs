@@ -22,7 +22,7 @@ mod interpret;
 mod lex;
 
 pub use check::check_profile;
-pub use emit::{emit, format_number, EmitError};
+pub use emit::{emit, format_number, EmitError, HAND_ROLL_MARK};
 pub use interpret::{parse, MachineOp, Move, ParseError, ParsedLine, Parser, Setting};
 
 use crate::machine::profile::Profile;

@@ -8,7 +8,8 @@
 //!   goes; n = local +Y, toward which a +θ bend turns; b = t × n); the first wire leaves the
 //!   origin along +X with n = +Y;
 //! * feed d: p ← p + d·t (a straight of length d);
-//! * roll φ: F ← F·Rx(φ) (a right-hand roll of the bend plane about t);
+//! * roll φ: F ← F·Rx(φ) (a right-hand roll of the bend plane about t); on a machine rolled by
+//!   hand (`axes.manual_roll`) the operator makes it at the pause after a `HAND ROLL φ` comment;
 //! * bend of formed angle θ around a die of centre-line radius R: an arc of length R·|θ|,
 //!   p(α) = p + R·(sin|α|·t + sgn(θ)·(1 − cos α)·n) for α from 0 to θ, then F ← F·Rz(θ).
 //!
@@ -169,6 +170,10 @@ pub struct Simulator {
     time: f64,
     pauses: usize,
     ended: bool,
+    /// `axes.manual_roll`: the operator turns the wire as the program's hand-roll comments say.
+    manual_roll: bool,
+    /// A hand roll announced (degrees, line) and not yet done at a pause.
+    hand_roll: Option<(f64, usize)>,
     stock_reported: bool,
 }
 
@@ -225,6 +230,8 @@ impl Simulator {
             time: 0.0,
             pauses: 0,
             ended: false,
+            manual_roll: profile.axes.manual_roll,
+            hand_roll: None,
             stock_reported: false,
         }
     }
@@ -243,6 +250,11 @@ impl Simulator {
         let before = self.parser.clone();
         let op = self.parser.parse_line(text, line_no)?;
         self.lines += 1;
+        if self.manual_roll {
+            if let Some(deg) = hand_roll_mark(text) {
+                self.hand_roll = Some((deg, line_no));
+            }
+        }
         let mut effect = LineEffect {
             op: op.clone(),
             bend: None,
@@ -266,6 +278,10 @@ impl Simulator {
             MachineOp::Pause => {
                 self.pauses += 1;
                 effect.pause = true;
+                // The operator turns the wire while the machine waits.
+                if let Some((deg, _)) = self.hand_roll.take() {
+                    self.roll(deg);
+                }
             }
             MachineOp::End => self.ended = true,
             MachineOp::Nothing | MachineOp::Setting(_) | MachineOp::ColdExtrusion { .. } => {}
@@ -580,6 +596,13 @@ impl Simulator {
 
     /// End the run: a pin left out forms its bend; the self-collision check runs; the report.
     pub fn finish(mut self) -> SimReport {
+        if let Some((deg, line)) = self.hand_roll.take() {
+            self.violate(
+                line,
+                "hand_roll_without_pause",
+                format!("line {line}: a hand roll of {deg}° is never given a pause to turn it"),
+            );
+        }
         if self.peak != 0.0 {
             let line = self.stroke_line;
             self.violate(
@@ -607,6 +630,18 @@ impl Simulator {
             collisions: self.collisions,
         }
     }
+}
+
+/// The roll of a hand-roll comment (`HAND ROLL +35.000`, in either comment style), if `text`
+/// holds one.
+fn hand_roll_mark(text: &str) -> Option<f64> {
+    let mark = crate::machine::dialect::HAND_ROLL_MARK;
+    let at = text.find(mark)? + mark.len();
+    let num: String = text[at..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || matches!(c, '+' | '-' | '.'))
+        .collect();
+    num.parse::<f64>().ok().filter(|v| v.is_finite())
 }
 
 /// Run a whole program; the first refused line is the error.
