@@ -273,7 +273,8 @@ mod table {
                 JobError::Read { .. }
                 | JobError::JournalRead(_)
                 | JobError::Program(_)
-                | JobError::Dialect { .. } => Exit::Input,
+                | JobError::Dialect { .. }
+                | JobError::NoWire { .. } => Exit::Input,
                 JobError::JournalWrite(_) => Exit::Output,
                 JobError::Simulation { .. } | JobError::Violation { .. } => Exit::Check,
             }

@@ -14,7 +14,7 @@ use wireart::bend::Springback;
 use wireart::machine::profile::SpringbackSpec;
 use wireart::machine::sim::{compare, Comparison, SimOptions, SimReport, Simulator};
 use wireart::machine::Profile;
-use wireart::output::write_atomic;
+use wireart::output::write_all_atomic;
 
 /// Arguments of `wireart simulate`.
 #[derive(clap::Args)]
@@ -146,6 +146,15 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         die_radius_mm: None,
     };
     let report = run_program(&text, &program, &profile, &opts)?;
+    if report.developed_length_mm <= 0.0 {
+        return Err(anyhow::anyhow!(
+            "{}: the program forms no wire ({} lines, no feed of the wire): nothing to simulate; is it a program for profile {}?",
+            program.display(),
+            report.lines,
+            profile.name()
+        ))
+        .exit_code(Exit::Input);
+    }
     let mut failures: Vec<String> = report
         .violations
         .iter()
@@ -174,12 +183,18 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     }
     let json = report.to_json(comparison.as_ref());
     let json_text = serde_json::to_string_pretty(&json).expect("json") + "\n";
-    if let Some(path) = &args.output {
-        write_atomic(path, report.to_obj().as_bytes(), ctx.force)?;
-    }
-    if let Some(path) = &args.report {
-        write_atomic(path, json_text.as_bytes(), ctx.force)?;
-    }
+    // The formed wire and the report are committed together, or neither is left.
+    let obj = args.output.as_ref().map(|_| report.to_obj());
+    let files: Vec<(&Path, &[u8])> = [
+        args.output
+            .as_deref()
+            .zip(obj.as_deref().map(str::as_bytes)),
+        args.report.as_deref().map(|p| (p, json_text.as_bytes())),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    write_all_atomic(&files, ctx.force)?;
     if args.json {
         print!("{json_text}");
     } else if !ctx.quiet {
@@ -192,10 +207,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             report.time_s,
             report.violations.len(),
             report.collisions.len(),
-            comparison.as_ref().map_or(String::new(), |c| format!(
-                "; deviation {:.3} mm, worst bend {:.3}°",
-                c.deviation_mm, c.max_bend_error_deg
-            ))
+            comparison.as_ref().map_or(String::new(), summary)
         );
         for c in &report.collisions {
             eprintln!("wireart: warning: {}", c.message);
@@ -240,7 +252,12 @@ fn compare_with_plan(
     };
     let c = compare(report, wire);
     let allowed = wire.deviation_mm + args.tolerance;
-    if c.deviation_mm.is_nan() || c.deviation_mm > allowed {
+    if !c.deviation_mm.is_finite() {
+        failures.push(format!(
+            "the formed wire or wire {n} of {} has fewer than two points: nothing to compare",
+            plan_path.display()
+        ));
+    } else if c.deviation_mm > allowed {
         failures.push(format!(
             "formed wire deviates {:.3} mm from wire {n} of {}, over the plan's {:.3} + {:.3} mm",
             c.deviation_mm,
@@ -249,7 +266,7 @@ fn compare_with_plan(
             args.tolerance
         ));
     }
-    if c.max_bend_error_deg.is_nan() || c.max_bend_error_deg > 0.1 {
+    if !c.max_bend_error_deg.is_finite() || c.max_bend_error_deg > 0.1 {
         failures.push(if c.bends_formed != c.bends_planned {
             format!(
                 "{} bends formed, {} planned (wire {n} of {})",
@@ -265,6 +282,25 @@ fn compare_with_plan(
         });
     }
     Ok(c)
+}
+
+/// The comparison in the one-line summary: the deviation, and the worst bend when the bends
+/// formed pair with the bends planned (else how many of each); never an infinite number.
+fn summary(c: &Comparison) -> String {
+    let deviation = if c.deviation_mm.is_finite() {
+        format!("deviation {:.3} mm", c.deviation_mm)
+    } else {
+        "no deviation (nothing to compare)".to_string()
+    };
+    let bends = if c.max_bend_error_deg.is_finite() {
+        format!("worst bend {:.3}°", c.max_bend_error_deg)
+    } else {
+        format!(
+            "{} bends formed, {} planned",
+            c.bends_formed, c.bends_planned
+        )
+    };
+    format!("; {deviation}, {bends}")
 }
 
 /// The first failure (and how many more) fails the command with exit code 3.

@@ -68,7 +68,21 @@ pub enum OutputError {
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Io {
         path: path.to_path_buf(),
-        source,
+        // The OS error alone: a temporary file's error names its `.wireart-XXXXXX` path,
+        // which the user never sees on disk.
+        source: plain_os_error(source),
+    }
+}
+
+/// `e` without the temporary path tempfile adds to its message (` at path "…"`).
+fn plain_os_error(e: std::io::Error) -> std::io::Error {
+    if e.raw_os_error().is_some() || e.get_ref().is_none() {
+        return e;
+    }
+    let text = e.to_string();
+    match text.split_once(" at path ") {
+        Some((what, _)) => std::io::Error::new(e.kind(), what.to_string()),
+        None => e,
     }
 }
 
@@ -92,44 +106,96 @@ fn builder(mode: u32) -> tempfile::Builder<'static, 'static> {
 ///
 /// Fails with [`OutputError::Exists`] when `path` exists and `force` is false.
 pub fn write_atomic(path: &Path, bytes: &[u8], force: bool) -> Result<(), OutputError> {
-    if !force && path.exists() {
-        return Err(OutputError::Exists {
-            path: path.to_path_buf(),
-        });
+    write_all_atomic(&[(path, bytes)], force)
+}
+
+/// Write several outputs of one command together: all or none of them.
+///
+/// Every file is first written in full to a temporary file beside its destination; only when
+/// all are written are they renamed into place, under the pending lock (so a signal sees them
+/// all pending or all in place). When a write fails, every temporary file is removed and no
+/// destination is touched; when a rename fails, the destinations already renamed are removed
+/// again. Fails with [`OutputError::Exists`] when a destination exists and `force` is false.
+pub fn write_all_atomic(files: &[(&Path, &[u8])], force: bool) -> Result<(), OutputError> {
+    if !force {
+        if let Some((path, _)) = files.iter().find(|(p, _)| p.exists()) {
+            return Err(OutputError::Exists {
+                path: path.to_path_buf(),
+            });
+        }
     }
+    let mut temps = Vec::with_capacity(files.len());
+    for (path, bytes) in files {
+        // On an error, `temps` drops: each temporary file is deleted (and forgotten below).
+        match write_temp(path, bytes) {
+            Ok(t) => temps.push((t, *path)),
+            Err(e) => {
+                forget_all(&temps);
+                return Err(e);
+            }
+        }
+    }
+    persist_all(temps)
+}
+
+/// A complete temporary file beside `path`, registered as pending.
+fn write_temp(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile, OutputError> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let tmp = builder(0o666)
+    let mut tmp = builder(0o666)
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(io_err(path))?;
-    let tmp_path = tmp.path().to_path_buf();
-    pending::register(&tmp_path);
-    let written = write_and_persist(tmp, path, bytes);
-    pending::forget(&tmp_path);
-    written
+    pending::register(tmp.path());
+    let filled = tmp.write_all(bytes).and_then(|()| tmp.as_file().sync_all());
+    if let Err(e) = filled {
+        pending::forget(tmp.path());
+        return Err(io_err(path)(e));
+    }
+    Ok(tmp)
 }
 
-/// Fill the temporary file and rename it over `path` (holding the pending lock for the rename,
-/// so a signal sees it either before, still pending, or after, in place).
-fn write_and_persist(
-    mut tmp: tempfile::NamedTempFile,
-    path: &Path,
-    bytes: &[u8],
-) -> Result<(), OutputError> {
-    tmp.write_all(bytes).map_err(io_err(path))?;
-    tmp.as_file().sync_all().map_err(io_err(path))?;
+/// Drop the temporary files of `temps` from the pending list (they delete themselves on drop).
+fn forget_all(temps: &[(tempfile::NamedTempFile, &Path)]) {
     let mut list = pending::lock();
-    let tmp_path = tmp.path().to_path_buf();
-    let done = tmp.persist(path);
-    pending::forget_locked(&mut list, &tmp_path);
-    done.map_err(|e| OutputError::Io {
-        path: path.to_path_buf(),
-        source: e.error,
-    })?;
-    Ok(())
+    for (t, _) in temps {
+        pending::forget_locked(&mut list, t.path());
+    }
+}
+
+/// Rename each temporary file over its destination, holding the pending lock throughout; on a
+/// failed rename, the temporary files left are deleted and the renamed destinations removed.
+fn persist_all(temps: Vec<(tempfile::NamedTempFile, &Path)>) -> Result<(), OutputError> {
+    let mut list = pending::lock();
+    let mut placed: Vec<&Path> = Vec::with_capacity(temps.len());
+    let mut failed = None;
+    for (tmp, path) in temps {
+        let tmp_path = tmp.path().to_path_buf();
+        pending::forget_locked(&mut list, &tmp_path);
+        if failed.is_some() {
+            continue; // dropped: deleted
+        }
+        match tmp.persist(path) {
+            Ok(_) => placed.push(path),
+            Err(e) => {
+                failed = Some(OutputError::Io {
+                    path: path.to_path_buf(),
+                    source: e.error,
+                })
+            }
+        }
+    }
+    match failed {
+        None => Ok(()),
+        Some(e) => {
+            for p in placed {
+                let _ = fs::remove_file(p);
+            }
+            Err(e)
+        }
+    }
 }
 
 /// A directory of outputs built in a temporary sibling directory and moved into place whole.
@@ -251,6 +317,32 @@ mod tests {
             let got = fs::metadata(&p).unwrap().permissions().mode() & 0o777;
             assert_eq!(got, want);
         }
+    }
+
+    #[test]
+    fn outputs_written_together_are_all_or_none() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.obj");
+        let b = dir.path().join("missing").join("b.json");
+        let e = write_all_atomic(&[(&a, b"one"), (&b, b"two")], false).unwrap_err();
+        assert!(
+            matches!(e, OutputError::Io { ref path, .. } if path == &b),
+            "{e}"
+        );
+        // Neither the first output nor a temporary file is left, and nothing stays pending.
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
+        assert!(!pending::lock().iter().any(|p| p.starts_with(dir.path())));
+        let b = dir.path().join("b.json");
+        write_all_atomic(&[(&a, b"one"), (&b, b"two")], false).unwrap();
+        assert_eq!(fs::read(&a).unwrap(), b"one");
+        assert_eq!(fs::read(&b).unwrap(), b"two");
+        // An existing second destination refuses both before anything is written.
+        fs::remove_file(&a).unwrap();
+        assert!(matches!(
+            write_all_atomic(&[(&a, b"1"), (&b, b"2")], false),
+            Err(OutputError::Exists { .. })
+        ));
+        assert!(!a.exists());
     }
 
     #[test]

@@ -60,6 +60,12 @@ pub enum JobError {
         /// The line and why.
         source: ParseError,
     },
+    /// A program has no bend step: no command feeds, rolls or bends the wire.
+    #[error("{}: the program forms no wire (no command feeds, rolls or bends it): nothing to stream; is it a program for this profile?", path.display())]
+    NoWire {
+        /// The program.
+        path: PathBuf,
+    },
     /// `--resume-at` names no line of the job.
     #[error("--resume-at {wire}:{line}: the job has no line {line} in wire {wire}")]
     ResumeAt {
@@ -349,6 +355,9 @@ fn numbered(
                     path: p.clone(),
                     source,
                 })?;
+            if program.lines.iter().all(|l| l.step.is_none()) {
+                return Err(JobError::NoWire { path: p.clone() });
+            }
             Ok((name, program))
         })
         .collect()
