@@ -130,3 +130,95 @@ fn simulate_writes_its_outputs_together_or_not_at_all() {
     let err = fails(d, &args, 4, "missing/r.json", &["p.json", "p.gcode"]);
     assert!(!err.contains(".wireart-"), "a temporary name in: {err}");
 }
+
+#[test]
+fn emit_refuses_a_wire_longer_than_the_stock_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    plan(d, "long.json", &[(10.0, 0.0, 90.0), (1e5, 0.0, 0.0)]);
+    // 10⁴ steps of 3 mm: a 35 m wire, refused at once (its body check alone took minutes).
+    let mut many = vec![(3.0, 0.0, 10.0); 9_999];
+    many.push((3.0, 0.0, 0.0));
+    plan(d, "many.json", &many);
+    let kept = ["long.json", "many.json"];
+    for p in kept {
+        let args = ["emit", p, "-p", "grbl", "-o", "out.gcode"];
+        fails(d, &args, 3, "more than wire.stock_length_mm = 1000", &kept);
+    }
+    // Magnitudes past the plan bounds are refused when the plan is read.
+    plan(d, "huge.json", &[(1e30, 0.0, 0.0)]);
+    plan(d, "turn.json", &[(10.0, 0.0, -1e9), (10.0, 0.0, 0.0)]);
+    let kept = ["long.json", "many.json", "huge.json", "turn.json"];
+    for (p, want) in [("huge.json", "feed_mm"), ("turn.json", "bend_deg")] {
+        fails(
+            d,
+            &["emit", p, "-p", "grbl", "-o", "o.gcode"],
+            1,
+            want,
+            &kept,
+        );
+    }
+}
+
+#[test]
+fn the_simulator_stops_at_the_axis_travel_and_the_end_of_the_stock() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A pin sent a million degrees stops at its travel; a feed of 1e9 mm after a bend runs out
+    // of wire at the stock length (both ran for minutes or aborted before).
+    fs::write(d.join("pin.gcode"), "G21\nG91\nG1 Z1000000 F3600\n").unwrap();
+    let bend_feed = "G21\nG91\nG1 X10 F2000\nG1 Z90 F3600\nG1 Z-90 F3600\nG1 X1000000000 F2000\n";
+    fs::write(d.join("feed.gcode"), bend_feed).unwrap();
+    let kept = ["pin.gcode", "feed.gcode"];
+    let args = ["simulate", "pin.gcode", "-p", "grbl", "--json"];
+    fails(d, &args, 3, "beyond axes.pin_max_deg = 170", &kept);
+    let args = ["simulate", "feed.gcode", "-p", "grbl", "--report", "r.json"];
+    let o = wireart_in(&args, d);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("longer than wire.stock_length_mm = 1000"),
+        "{err}"
+    );
+    let r = fs::read_to_string(d.join("r.json")).unwrap();
+    no_bad_numbers(&r);
+    let json: serde_json::Value = serde_json::from_str(&r).unwrap();
+    let developed = json["developed_length_mm"].as_f64().unwrap();
+    assert!((developed - 1000.0).abs() < 1e-6, "{developed}");
+}
+
+#[test]
+fn sheets_of_a_huge_wire_are_scaled_to_a_bounded_number_of_pages() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    plan(d, "long.json", &[(10.0, 0.0, 90.0), (1e5, 0.0, 0.0)]);
+    let o = wireart_in(&["sheet", "long.json", "-q", "-o", "sheets"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let pages: Vec<_> = fs::read_dir(d.join("sheets"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .collect();
+    // Overview, the wire's page and one scaled flat page (it was 457 pages at full size).
+    assert!(pages.len() <= 4, "{} pages", pages.len());
+    let flat: String = pages
+        .iter()
+        .filter(|p| p.to_string_lossy().contains("flat"))
+        .map(|p| fs::read_to_string(p).unwrap())
+        .collect();
+    assert!(flat.contains("scale 1:"), "the scaled page names its scale");
+    for p in &pages {
+        no_bad_numbers(&fs::read_to_string(p).unwrap());
+    }
+}
+
+#[test]
+fn a_preview_wider_than_8000_pixels_is_a_usage_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    plan(d, "p.json", &[(10.0, 0.0, 90.0), (10.0, 0.0, 0.0)]);
+    let o = wireart_in(&["preview", "p.json", "--width=100000", "-o", "p.png"], d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--width"), "{}", stderr(&o));
+    assert!(!d.join("p.png").exists());
+}

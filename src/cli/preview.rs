@@ -28,8 +28,8 @@ pub struct Args {
     /// plan, 0.5 % of the bounding-box diagonal otherwise).
     #[arg(long, value_name = "R")]
     pub radius: Option<f64>,
-    /// Image width in pixels.
-    #[arg(long, default_value_t = 1200)]
+    /// Image width in pixels, 200 to 8000 (the height follows).
+    #[arg(long, default_value_t = 1200, value_parser = clap::value_parser!(u32).range(200..=8000))]
     pub width: u32,
 }
 
@@ -104,7 +104,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             |n| n.to_string_lossy().into_owned(),
         ),
     };
-    let w = args.width.clamp(200, 8000) as f64;
+    let w = f64::from(args.width);
     let opts = PreviewOptions {
         width_px: w,
         height_px: (w * 1.0333).round(),

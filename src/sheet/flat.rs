@@ -357,8 +357,12 @@ fn tiles_along(b: f64, a: f64, o: f64) -> usize {
     }
 }
 
-/// Draw the flat pages of a planar wire: one page when it fits, tiles when it does not, or one
-/// scaled page with `fit`. Returns the SVG of every page and the number of tile columns and rows.
+/// Most pages a full-size drawing is tiled over (a 6 × 6 poster of A4 is 1.2 × 1.7 m); a larger
+/// drawing is scaled to fit one page.
+pub const MAX_TILES: usize = 36;
+
+/// Draw the flat pages of a planar wire: one page when it fits, tiles when it does not (up to
+/// [`MAX_TILES`]), or one scaled page with `fit` or past that. Returns the SVG of every page.
 pub fn flat_pages(fw: &FlatWire, info: &FlatInfo, paper: Paper, fit: bool) -> Vec<String> {
     let (pw, ph) = paper.size_mm();
     let area = Rect::new(
@@ -375,6 +379,9 @@ pub fn flat_pages(fw: &FlatWire, info: &FlatInfo, paper: Paper, fit: bool) -> Ve
         tiles_along(bw, area.w, OVERLAP),
         tiles_along(bh, area.h, OVERLAP),
     );
+    // A drawing over MAX_TILES pages at full size is printed scaled to one page instead, so the
+    // page count is bounded whatever the wire's length.
+    let fit = fit || nx.saturating_mul(ny) > MAX_TILES;
     let scale = if fit && nx * ny > 1 {
         nice_scale((area.w / bw).min(area.h / bh))
     } else {

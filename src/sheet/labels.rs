@@ -12,7 +12,7 @@
 
 use super::page::{text_box, Anchor, Rect};
 use crate::bend::BendPlan;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// Letters for the `i`-th junction: A … Z, AA, AB, …
 pub fn letter(mut i: usize) -> String {
@@ -109,7 +109,37 @@ pub struct Placer {
     /// Where labels may go.
     pub bounds: Rect,
     /// Boxes taken so far (labels, and anything else registered as an obstacle).
-    pub taken: Vec<Rect>,
+    taken: Vec<Rect>,
+    /// The taken boxes by grid cell of side [`CELL_MM`] (uniform grid hashing, Ericson,
+    /// *Real-Time Collision Detection* §7.1): a box is listed in every cell it overlaps, so a
+    /// candidate meets only the boxes of its own cells and placing n labels stays near O(n).
+    cells: HashMap<(i64, i64), Vec<usize>>,
+    /// Boxes too large for the grid (over [`MAX_CELLS`] cells a side), checked one by one.
+    large: Vec<usize>,
+}
+
+/// Largest box, in cells a side, listed in the grid.
+const MAX_CELLS: i64 = 64;
+
+/// Side of a cell of [`Placer`]'s grid, in page mm (a few label heights).
+const CELL_MM: f64 = 10.0;
+
+/// The range of grid cells a box overlaps, (x0, x1, y0, y1) inclusive.
+fn cell_range(r: &Rect) -> (i64, i64, i64, i64) {
+    let c = |v: f64| (v / CELL_MM).floor().clamp(-1e12, 1e12) as i64;
+    (c(r.x), c(r.x + r.w), c(r.y), c(r.y + r.h))
+}
+
+/// True when a box spans more than [`MAX_CELLS`] cells a side.
+fn is_large(r: &Rect) -> bool {
+    let (x0, x1, y0, y1) = cell_range(r);
+    x1 - x0 > MAX_CELLS || y1 - y0 > MAX_CELLS
+}
+
+/// The grid cells a box overlaps (for a box that is not [`is_large`]).
+fn cells_of(r: &Rect) -> impl Iterator<Item = (i64, i64)> {
+    let (x0, x1, y0, y1) = cell_range(r);
+    (x0..=x1).flat_map(move |x| (y0..=y1).map(move |y| (x, y)))
 }
 
 impl Placer {
@@ -118,17 +148,39 @@ impl Placer {
         Placer {
             bounds,
             taken: Vec::new(),
+            cells: HashMap::new(),
+            large: Vec::new(),
         }
     }
 
     /// Mark a box as taken.
     pub fn block(&mut self, r: Rect) {
+        let i = self.taken.len();
         self.taken.push(r);
+        if is_large(&r) {
+            self.large.push(i);
+            return;
+        }
+        for cell in cells_of(&r) {
+            self.cells.entry(cell).or_default().push(i);
+        }
     }
 
-    /// Find a spot for `text` at `size` near the point `p`, at distance about `gap`. Returns the
-    /// text's anchor (start, baseline) and its box, and marks the box taken; `None` when every
-    /// candidate position collides.
+    /// True when `g` meets a taken box.
+    fn is_taken(&self, g: &Rect) -> bool {
+        if self.large.iter().any(|&i| self.taken[i].intersects(g)) {
+            return true;
+        }
+        if is_large(g) {
+            return self.taken.iter().any(|t| t.intersects(g));
+        }
+        cells_of(g).any(|cell| {
+            self.cells
+                .get(&cell)
+                .is_some_and(|ids| ids.iter().any(|&i| self.taken[i].intersects(g)))
+        })
+    }
+
     /// `rings` are the distances to try, in multiples of `gap`.
     pub fn place(
         &mut self,
@@ -157,8 +209,8 @@ impl Placer {
                 let b = text_box(c[0], c[1], size, Anchor::Start, text);
                 // Keep a small gap to other labels so that neighbours do not read as one word.
                 let g = b.grow(size * 0.2);
-                if self.bounds.contains(&b) && !self.taken.iter().any(|t| t.intersects(&g)) {
-                    self.taken.push(b);
+                if self.bounds.contains(&b) && !self.is_taken(&g) {
+                    self.block(b);
                     return Some((c, b));
                 }
             }

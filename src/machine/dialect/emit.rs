@@ -71,6 +71,17 @@ pub enum EmitError {
         /// Upper limit.
         max: f64,
     },
+    /// The wire needs more than the stock the feeder takes (checked before any other work, so
+    /// a plan's huge feeds or step counts cost nothing).
+    #[error("wire {wire}: needs {need_mm:.1} mm of wire (developed length, grip and tail), more than wire.stock_length_mm = {stock_mm}; re-plan the wire for this profile")]
+    Stock {
+        /// 1-based wire number.
+        wire: usize,
+        /// Developed length plus grip and tail, mm.
+        need_mm: f64,
+        /// The profile's stock length, mm.
+        stock_mm: f64,
+    },
     /// A line does not fit the firmware's line buffer.
     #[error(
         "wire {wire}: line `{text}` is {len} characters, over dialect.max_line_length = {max}"
@@ -263,6 +274,7 @@ pub fn emit(
         roll_pos: 0.0,
         pin_pos: 0.0,
     };
+    check_stock(wire, wire_no, profile)?;
     let bends = wire.bend_count();
     // 1. The comment block.
     w.comment_block(wire, wire_count, bends)?;
@@ -296,6 +308,28 @@ pub fn emit(
         wire_count,
         lines: w.lines,
     })
+}
+
+/// Refuse a wire longer than the stock: Σ (feed + R·|θ|) over its steps (R the profile's die
+/// radius, θ the formed bend) plus grip and tail, as the planner counts its cut length.
+fn check_stock(wire: &WirePlan, wire_no: usize, profile: &Profile) -> Result<(), EmitError> {
+    let r = profile.bending.die_radius_mm;
+    let developed: f64 = wire
+        .steps
+        .iter()
+        .map(|s| s.feed_mm.max(0.0) + r * s.bend_deg.to_radians().abs())
+        .sum();
+    let w = &profile.wire;
+    let need = developed + w.grip_mm + w.tail_mm;
+    // NaN steps are refused step by step afterwards; a rounding hair over is the planner's.
+    if need > w.stock_length_mm + 0.05 {
+        return Err(EmitError::Stock {
+            wire: wire_no,
+            need_mm: need,
+            stock_mm: w.stock_length_mm,
+        });
+    }
+    Ok(())
 }
 
 /// The steps (0-based) whose bend swings the formed wire into the profile's machine body,

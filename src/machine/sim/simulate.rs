@@ -459,6 +459,25 @@ impl Simulator {
             }
             return;
         }
+        // The feeder holds only the stock: past it no more wire comes out (a violation), so
+        // the formed wire, and all work on it, is bounded by the stock, not by the number.
+        let wanted = self.s + d;
+        if !self.stock_reported && wanted > self.stock {
+            self.stock_reported = true;
+            self.violate(
+                line,
+                "stock_length",
+                format!(
+                    "line {line}: {} mm of wire wanted, longer than wire.stock_length_mm = {}; the wire runs out there",
+                    crate::geom::compact(crate::geom::round_to(wanted, 1)),
+                    self.stock
+                ),
+            );
+        }
+        let d = d.min(self.stock - self.s);
+        if d <= 0.0 {
+            return;
+        }
         let t = self.frame.column(0).into_owned();
         // Extend the current straight when the last point ends one, so straights stay one segment.
         self.p += t * d;
@@ -473,17 +492,6 @@ impl Simulator {
         self.s += d;
         self.points_s.push(self.s);
         self.straight_since_bend += d;
-        if !self.stock_reported && self.s > self.stock {
-            self.stock_reported = true;
-            self.violate(
-                line,
-                "stock_length",
-                format!(
-                    "line {line}: {:.1} mm of wire formed, longer than wire.stock_length_mm = {}",
-                    self.s, self.stock
-                ),
-            );
-        }
     }
 
     /// Roll φ: F ← F·Rx(φ).
@@ -493,17 +501,22 @@ impl Simulator {
     }
 
     /// Pin from → to. Returns the bend formed when the pin comes back to (or through) rest.
+    /// A pin sent past its travel stops at the end of it (the violation is recorded), so a
+    /// stroke, and the arc it forms, is bounded by the axis, not by the number in the program.
     fn pin(&mut self, from: f64, to: f64, line: usize) -> Option<FormedBend> {
         if to.abs() > self.pin_max + 1e-9 {
             self.violate(
                 line,
                 "pin_travel",
                 format!(
-                    "line {line}: pin at {to:.3}°, beyond axes.pin_max_deg = {}",
+                    "line {line}: pin at {}°, beyond axes.pin_max_deg = {}",
+                    crate::geom::compact(crate::geom::round_to(to, 3)),
                     self.pin_max
                 ),
             );
         }
+        let limit = self.pin_max;
+        let (from, to) = (from.clamp(-limit, limit), to.clamp(-limit, limit));
         if to < -1e-9 && !self.both_ways {
             self.violate(
                 line,
