@@ -31,9 +31,11 @@ pub(super) fn formable_pieces(
     path_no: usize,
     next_cut: &mut usize,
 ) -> Option<Vec<Piece>> {
-    let fwd = cut_piece(ctx, piece);
-    let bwd = cut_piece(ctx, &piece.reversed());
-    let best = match (fwd, bwd) {
+    // An end that forms the whole piece was already tried and rejected by the caller (it does
+    // not fit as well): only real cuts count here, else a rejected whole piece would stand for
+    // "cutting does not help" and the piece would stay colliding.
+    let cut = |p: &Piece| cut_piece(ctx, p).filter(|v| v.len() >= 2);
+    let best = match (cut(piece), cut(&piece.reversed())) {
         (Some(f), Some(b)) => {
             if b.len() < f.len() {
                 b
@@ -43,9 +45,6 @@ pub(super) fn formable_pieces(
         }
         (f, b) => f.or(b)?,
     };
-    if best.len() < 2 {
-        return None;
-    }
     let n = best.len();
     let mut pieces = Vec::with_capacity(n);
     for (i, mut p) in best.into_iter().enumerate() {

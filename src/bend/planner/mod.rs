@@ -443,10 +443,7 @@ fn other_end_for_body(
     if !body.is_empty() && !from_other_end {
         let rev = other.unwrap_or_else(|| plan_piece(ctx, &piece.reversed()));
         let rev_body = hits(&rev);
-        if rev_body.len() < body.len()
-            && rev.violations.len() <= planned.violations.len()
-            && rev.wire.deviation_mm <= planned.wire.deviation_mm.max(ctx.opts.tolerance_mm)
-        {
+        if rev_body.len() < body.len() && as_good_a_fit(ctx, &rev, planned) {
             let note = format!(
                 "planned from the other end of the path: {} bend(s) swing the formed wire into \
                  the machine body from there, {} from its start",
@@ -459,6 +456,20 @@ fn other_end_for_body(
         }
     }
     body
+}
+
+/// Deviations closer than this fraction of the tolerance are the same fit: the same path
+/// discretised from its other end differs by rounding (the chair's path 37 from its two ends:
+/// 1.6050 and 1.6049 mm), and that must not decide between forming a wire whole and cutting it.
+const SAME_FIT: f64 = 0.1;
+
+/// Whether `rev` (the piece planned from its other end) fits its target as well as `planned`:
+/// no more violations, and a deviation no larger than `planned`'s (or the tolerance), up to
+/// [`SAME_FIT`] of the tolerance.
+fn as_good_a_fit(ctx: &Ctx, rev: &Planned, planned: &Planned) -> bool {
+    let tol = ctx.opts.tolerance_mm;
+    rev.violations.len() <= planned.violations.len()
+        && rev.wire.deviation_mm <= planned.wire.deviation_mm.max(tol) + SAME_FIT * tol
 }
 
 /// A wire longer than the stock: split at the interior node that best halves the path, each

@@ -750,3 +750,103 @@ fn bad_inputs_are_errors_not_panics() {
     .unwrap_err();
     assert!(e.to_string().contains("not finite"), "{e}");
 }
+
+/// Path 37 of the shared chair's `edges` network at 150 mm (mm; nodes 104, 106, 120, 127, 125
+/// at points 0, 17, 19, 21, 27): a 64 mm leg, a 79° bend, then two bends of ~28° on 13 mm.
+/// Fed from the leg's end, the 28° bends swing the leg into the body; fed from the hook's end
+/// the whole path clears it, with a deviation 0.0001 mm larger (the other end's discretisation).
+const CHAIR_PATH_37: [[f64; 3]; 28] = [
+    [-23.8328, 77.5972, 45.6495],
+    [-22.751, 77.3158, 42.797],
+    [-21.8861, 77.079, 40.0367],
+    [-21.2605, 76.8988, 37.3102],
+    [-20.7229, 76.7538, 34.4002],
+    [-20.1506, 76.6176, 31.0766],
+    [-19.542, 76.4771, 27.2438],
+    [-18.9607, 76.3328, 22.9875],
+    [-18.4572, 76.1905, 18.5055],
+    [-18.0377, 76.0553, 13.9995],
+    [-17.6767, 75.9296, 9.6049],
+    [-17.3425, 75.8133, 5.3774],
+    [-17.013, 75.705, 1.3176],
+    [-16.6797, 75.6025, -2.5971],
+    [-16.3429, 75.5038, -6.393],
+    [-16.0058, 75.4076, -10.0947],
+    [-15.6707, 75.3127, -13.7283],
+    [-15.3374, 75.2184, -17.3256],
+    [-16.4942, 75.3655, -16.9407],
+    [-17.7223, 75.5024, -16.566],
+    [-17.9844, 75.4549, -16.5522],
+    [-18.2423, 75.3945, -16.5291],
+    [-19.9866, 75.5035, -18.2778],
+    [-21.7981, 75.6302, -19.681],
+    [-23.8102, 75.7969, -20.2723],
+    [-26.1703, 76.0225, -19.6537],
+    [-28.914, 76.3073, -17.8175],
+    [-31.9128, 76.6293, -15.2309],
+];
+
+/// The marlin profile's machine (bend limits and springback of profiles/marlin.toml).
+fn marlin() -> MachineLimits {
+    MachineLimits {
+        profile: "marlin".into(),
+        die_radius_mm: 3.0,
+        min_straight_mm: 2.5,
+        max_bend_deg: 130.0,
+        rotate_range_deg: Some((-3600.0, 3600.0)),
+        stock_length_mm: 1500.0,
+        grip_mm: 25.0,
+        springback: Springback::Table {
+            points: vec![(15.0, 18.5), (45.0, 50.0), (90.0, 97.0), (130.0, 139.0)],
+        },
+        ..limits(3.0)
+    }
+}
+
+#[test]
+fn the_chair_path_that_collided_from_one_end_is_formed_from_the_other() {
+    let mut p = path(&CHAIR_PATH_37);
+    let nodes = [(104, 0), (106, 17), (120, 19), (127, 21), (125, 27)];
+    p.nodes = nodes
+        .iter()
+        .map(|&(node, point)| PathNode { node, point })
+        .collect();
+    // Every node also visited by a second path (a junction), as in the chair's network.
+    let mut other = p.clone();
+    other.points.reverse();
+    other.nodes = nodes
+        .iter()
+        .map(|&(node, point)| PathNode {
+            node,
+            point: 27 - point,
+        })
+        .collect();
+    let side = Aabb::from_points(p.points.iter()).unwrap().max_side();
+    let lim = marlin();
+    let paths = set(vec![p.clone(), other]);
+    let got = plan(&paths, &opts(side), &lim).unwrap_or_else(|e| panic!("{e}"));
+    assert!(got.wires.iter().all(|w| w.by_hand.is_empty()));
+    assert_eq!(got.wires.len(), 2, "formed whole from the hook's end");
+    assert!(got.wires[0].warnings[0].starts_with("planned from the other end"));
+    // Where forming it whole from the other end is refused, cutting still counts: the cut from
+    // the leg's end, not "no cut helps".
+    let o = opts(side);
+    let node_count = node_visits(&paths);
+    let ctx = Ctx {
+        limits: &lim,
+        opts: &o,
+        params: params(&o, &lim),
+        mm_per_unit: 1.0,
+        node_count: &node_count,
+    };
+    let piece = Piece {
+        points: p.points.clone(),
+        nodes: p.nodes.iter().map(|n| (n.node, n.point)).collect(),
+        cuts: vec![],
+        warnings: vec![],
+    };
+    assert!(plan_piece(&ctx, &piece.reversed()).body.is_empty());
+    let pieces = cut::formable_pieces(&ctx, &piece, 1, &mut 1).expect("cut");
+    assert_eq!(pieces.len(), 2);
+    assert!(pieces.iter().all(|q| plan_piece(&ctx, q).body.is_empty()));
+}
