@@ -47,8 +47,9 @@
 use crate::bend::frame::setback;
 use crate::bend::rounding::{rounded_vertices, rounding_at, Rounded};
 use crate::geom::{angle_between, any_perpendicular, point_segment_distance, Point3, Vec3};
+use std::cell::RefCell;
 use std::cmp::Ordering;
-use std::collections::{BTreeSet, BinaryHeap};
+use std::collections::{BTreeSet, BinaryHeap, HashMap};
 
 /// What the discretiser needs: lengths in mm, angles in radians.
 #[derive(Debug, Clone, Copy)]
@@ -179,43 +180,66 @@ struct Work<'a> {
     /// Bounding spheres (centre, radius) of the target's segments in runs of [`RUN`]: run k
     /// holds segments k·RUN .. (k+1)·RUN, i.e. target points k·RUN ..= (k+1)·RUN.
     runs: Vec<(Point3, f64)>,
+    /// Target segment i as a vector, t_{i+1} − t_i, and its squared length.
+    seg_ab: Vec<Vec3>,
+    seg_len2: Vec<f64>,
+    /// The fits of the spans measured so far ([`span_deviation`]), by the corners they
+    /// depend on: refinement and the limits try the same spans again and again.
+    fits: RefCell<HashMap<SpanKey, SpanFit>>,
 }
+
+/// A corner as a key: its W index and the bits of its offset.
+type CornerKey = (usize, [u64; 3]);
+
+/// What the fit of span k depends on: corners k − 1 (for its arc), k, k + 1 and k + 2 (for
+/// its arc), the outer ones absent at the ends of the wire.
+type SpanKey = (Option<CornerKey>, CornerKey, CornerKey, Option<CornerKey>);
 
 /// Target segments per bounding sphere in [`Work::target_distance`].
 const RUN: usize = 16;
 
 impl Work<'_> {
-    /// Distance from `x` to the target's segments `lo .. hi−1` (points `lo..hi`; the point
-    /// itself when `hi = lo + 1`). Exact: whole runs inside the range are visited nearest
-    /// bound first and skipped once their bound |x − c| − ρ is no better than the best so far.
-    fn target_distance(&self, x: &Point3, lo: usize, hi: usize) -> f64 {
-        let t = self.target;
-        if hi <= lo + 1 {
-            return (x - t[lo]).norm();
+    /// Squared distance from `x` to target segment i (as [`point_segment_distance`] computes
+    /// it, from the segment's stored direction and squared length).
+    fn segment_distance2(&self, x: &Point3, i: usize) -> f64 {
+        let (a, ab, len2) = (self.target[i], self.seg_ab[i], self.seg_len2[i]);
+        if len2 == 0.0 {
+            return (x - a).norm_squared();
         }
-        let seg = |i: usize| point_segment_distance(x, &t[i], &t[i + 1]);
+        let t = ((x - a).dot(&ab) / len2).clamp(0.0, 1.0);
+        (x - (a + ab * t)).norm_squared()
+    }
+
+    /// Distance from `x` to the target's segments `lo .. hi−1` (points `lo..hi`; the point
+    /// itself when `hi = lo + 1`). Exact: whole runs inside the range are skipped when their
+    /// bound |x − c| − ρ is no better than the best so far. The least squared distance is
+    /// found first and its root taken once (the root is monotone: the same number).
+    fn target_distance(&self, x: &Point3, lo: usize, hi: usize) -> f64 {
+        if hi <= lo + 1 {
+            return (x - self.target[lo]).norm();
+        }
         let first_run = lo.div_ceil(RUN);
         let end_run = (hi - 1) / RUN; // runs [first_run, end_run) lie inside
-        let mut best = f64::INFINITY;
+        let mut best2 = f64::INFINITY;
         if first_run >= end_run {
-            return (lo..hi - 1).map(seg).fold(best, f64::min);
+            for i in lo..hi - 1 {
+                best2 = best2.min(self.segment_distance2(x, i));
+            }
+            return best2.sqrt();
         }
         for i in (lo..first_run * RUN).chain(end_run * RUN..hi - 1) {
-            best = best.min(seg(i));
+            best2 = best2.min(self.segment_distance2(x, i));
         }
-        let mut order: Vec<(f64, usize)> = (first_run..end_run)
-            .map(|k| ((x - self.runs[k].0).norm() - self.runs[k].1, k))
-            .collect();
-        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        for (bound, k) in order {
-            if bound >= best {
-                break;
+        for k in first_run..end_run {
+            let bound = (x - self.runs[k].0).norm() - self.runs[k].1;
+            if bound > 0.0 && bound * bound >= best2 {
+                continue;
             }
             for i in k * RUN..(k + 1) * RUN {
-                best = best.min(seg(i));
+                best2 = best2.min(self.segment_distance2(x, i));
             }
         }
-        best
+        best2.sqrt()
     }
 }
 
@@ -240,6 +264,11 @@ impl<'a> Work<'a> {
         (
             Work {
                 runs: bounding_runs(target),
+                seg_ab: target.windows(2).map(|q| q[1] - q[0]).collect(),
+                seg_len2: target
+                    .windows(2)
+                    .map(|q| (q[1] - q[0]).norm_squared())
+                    .collect(),
                 target,
                 target_s: ts,
                 pts: samples.pts,
@@ -248,6 +277,7 @@ impl<'a> Work<'a> {
                 h,
                 allow,
                 rounded,
+                fits: RefCell::default(),
             },
             samples.corners,
         )
@@ -751,7 +781,32 @@ impl SpanFit {
 /// to the bent wire (both arcs and the straight), (b) from wire samples every h to the target
 /// near the stretch; each judged against the allowance of the W sample it stands for (an arc's
 /// samples stand for its corner, the straight's for the W sample at the same fraction).
+///
+/// The fit depends only on corners k − 1 ..= k + 2 (and R, fixed for a `Work`), so it is
+/// measured once per distinct four and looked up after that.
 fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> SpanFit {
+    let key_of = |c: &Corner| {
+        (
+            c.i,
+            [c.off.x.to_bits(), c.off.y.to_bits(), c.off.z.to_bits()],
+        )
+    };
+    let key = (
+        k.checked_sub(1).map(|j| key_of(&cs[j])),
+        key_of(&cs[k]),
+        key_of(&cs[k + 1]),
+        cs.get(k + 2).map(key_of),
+    );
+    if let Some(fit) = w.fits.borrow().get(&key) {
+        return *fit;
+    }
+    let fit = measure_span(w, cs, k, r);
+    w.fits.borrow_mut().insert(key, fit);
+    fit
+}
+
+/// [`span_deviation`] measured.
+fn measure_span(w: &Work, cs: &[Corner], k: usize, r: f64) -> SpanFit {
     let (pa, pb) = (cs[k].pos(w), cs[k + 1].pos(w));
     let (a, b) = (cs[k].i, cs[k + 1].i);
     let arc_a = (k > 0)
@@ -787,36 +842,33 @@ fn span_deviation(w: &Work, cs: &[Corner], k: usize, r: f64) -> SpanFit {
     }
     // (b) Wire samples every h (second half of arc a, the straight, first half of arc b) to
     // the target near this stretch, each with the W index it stands for.
-    let mut samples: Vec<(Point3, usize)> = Vec::new();
-    let arc_samples = |c: &Arc, u0: f64, u1: f64, i: usize, out: &mut Vec<(Point3, usize)>| {
-        let n = ((u1 - u0) * c.r / w.h).ceil().max(1.0) as usize;
-        out.extend((0..=n).map(|q| (c.point(u0 + (u1 - u0) * q as f64 / n as f64), i)));
-    };
-    if let Some(c) = &arc_a {
-        arc_samples(c, 0.5 * c.th, c.th, a, &mut samples);
-    }
-    // (Next to a corner turning almost 180° the tangent points run far off, R·tan(θ/2); such a
-    // wire is far from the target anyway, and a bounded number of samples says so.)
-    let len = (s1 - s0).norm();
-    let n = (len / w.h).ceil().clamp(1.0, 100_000.0) as usize;
-    samples.extend((0..=n).map(|q| {
-        let f = q as f64 / n as f64;
-        (
-            s0 + (s1 - s0) * f,
-            a + ((b - a) as f64 * f).round() as usize,
-        )
-    }));
-    if let Some(c) = &arc_b {
-        arc_samples(c, 0.0, 0.5 * c.th, b, &mut samples);
-    }
     let reach = |c: &Option<Arc>| c.map_or(0.0, |c| setback(c.r, c.th) + c.r);
     let lo_s = w.s[a] - reach(&arc_a) - 2.0 * w.h;
     let hi_s = w.s[b] + reach(&arc_b) + 2.0 * w.h;
     let ts = &w.target_s;
     let lo = ts.partition_point(|&v| v < lo_s).saturating_sub(1);
     let hi = (ts.partition_point(|&v| v <= hi_s) + 1).min(ts.len());
-    for (x, i) in &samples {
-        fit.add(w, w.target_distance(x, lo, hi), *i);
+    let mut wire_sample = |x: Point3, i: usize| fit.add(w, w.target_distance(&x, lo, hi), i);
+    let arc_samples = |c: Arc, u0: f64, u1: f64| {
+        let n = ((u1 - u0) * c.r / w.h).ceil().max(1.0) as usize;
+        (0..=n).map(move |q| c.point(u0 + (u1 - u0) * q as f64 / n as f64))
+    };
+    if let Some(c) = arc_a {
+        arc_samples(c, 0.5 * c.th, c.th).for_each(|x| wire_sample(x, a));
+    }
+    // (Next to a corner turning almost 180° the tangent points run far off, R·tan(θ/2); such a
+    // wire is far from the target anyway, and a bounded number of samples says so.)
+    let len = (s1 - s0).norm();
+    let n = (len / w.h).ceil().clamp(1.0, 100_000.0) as usize;
+    for q in 0..=n {
+        let f = q as f64 / n as f64;
+        wire_sample(
+            s0 + (s1 - s0) * f,
+            a + ((b - a) as f64 * f).round() as usize,
+        );
+    }
+    if let Some(c) = arc_b {
+        arc_samples(c, 0.0, 0.5 * c.th).for_each(|x| wire_sample(x, b));
     }
     fit
 }
@@ -906,9 +958,12 @@ fn refine(w: &Work, cs: &mut Vec<Corner>, p: &Params) {
                 continue;
             }
             let halves = excess(&trial, k).max(excess(&trial, k + 1));
-            let ok_prev = old_prev.is_none_or(|o| excess(&trial, k - 1) <= o.max(halves) + 1e-12);
-            let ok_next = old_next.is_none_or(|o| excess(&trial, k + 2) <= o.max(halves) + 1e-12);
-            if halves < fit.excess - 1e-9 && ok_prev && ok_next {
+            // (The neighbours are measured only when the halves beat the span.)
+            let ok_prev =
+                || old_prev.is_none_or(|o| excess(&trial, k - 1) <= o.max(halves) + 1e-12);
+            let ok_next =
+                || old_next.is_none_or(|o| excess(&trial, k + 2) <= o.max(halves) + 1e-12);
+            if halves < fit.excess - 1e-9 && ok_prev() && ok_next() {
                 *cs = trial;
                 for j in lo..(k + 3).min(cs.len() - 1) {
                     heap.push(Queued {

@@ -13,7 +13,7 @@
 //! needs no more pieces (joining at a junction the wires meet at anyway).
 
 use super::piece::plan_piece;
-use super::{Ctx, Piece};
+use super::{Ctx, Piece, Planned};
 use crate::bend::clearance::Clearance;
 use crate::bend::discretize::arclength;
 use crate::bend::steps::{steps, RollRule};
@@ -25,17 +25,20 @@ const MAX_PIECES: usize = 64;
 /// The pieces of `piece` (each formable from its start, as far as the planner can tell), the
 /// cuts numbered from `*next_cut` on (which is advanced), or `None` when cutting does not help
 /// (one piece, or a bend that collides on its own).
+///
+/// `known`: the plans of `piece` from its start and from its end, where the caller has them.
 pub(super) fn formable_pieces(
     ctx: &Ctx,
     piece: &Piece,
+    known: [Option<&Planned>; 2],
     path_no: usize,
     next_cut: &mut usize,
 ) -> Option<Vec<Piece>> {
     // An end that forms the whole piece was already tried and rejected by the caller (it does
     // not fit as well): only real cuts count here, else a rejected whole piece would stand for
     // "cutting does not help" and the piece would stay colliding.
-    let cut = |p: &Piece| cut_piece(ctx, p).filter(|v| v.len() >= 2);
-    let best = match (cut(piece), cut(&piece.reversed())) {
+    let cut = |p: &Piece, k: Option<&Planned>| cut_piece(ctx, p, k).filter(|v| v.len() >= 2);
+    let best = match (cut(piece, known[0]), cut(&piece.reversed(), known[1])) {
         (Some(f), Some(b)) => {
             if b.len() < f.len() {
                 b
@@ -66,9 +69,17 @@ pub(super) fn formable_pieces(
 /// Local cut tags start here (renumbered kit-wide once the pieces are chosen).
 const CUT_TAG: usize = usize::MAX / 2;
 
-/// `piece` fed from its start, cut greedily (at network nodes where that adds no piece).
-fn cut_piece(ctx: &Ctx, piece: &Piece) -> Option<Vec<Piece>> {
-    let planned = plan_piece(ctx, piece);
+/// `piece` fed from its start, cut greedily (at network nodes where that adds no piece);
+/// `known`: its plan, when already made.
+fn cut_piece(ctx: &Ctx, piece: &Piece, known: Option<&Planned>) -> Option<Vec<Piece>> {
+    let made;
+    let planned = match known {
+        Some(p) => p,
+        None => {
+            made = plan_piece(ctx, piece);
+            &made
+        }
+    };
     if planned.body.is_empty() {
         return Some(vec![piece.clone()]);
     }

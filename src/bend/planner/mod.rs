@@ -369,9 +369,16 @@ fn plan_path(
 ) -> Vec<Planned> {
     let mut planned = plan_piece(ctx, &piece);
     let (other, from_other_end) = other_end_for_roll(ctx, &piece, &mut planned);
-    let body = other_end_for_body(ctx, &piece, &mut planned, other, from_other_end);
+    let ends = other_end_for_body(ctx, &piece, &mut planned, other, from_other_end);
+    let body = ends.body;
     if !body.is_empty() && ctx.opts.cuts && depth < 8 {
-        if let Some(pieces) = cut::formable_pieces(ctx, &piece, path_no, next_cut) {
+        // The plans already made from each end, for the cutter.
+        let known = if ends.reversed {
+            [ends.spare.as_ref(), Some(&planned)]
+        } else {
+            [Some(&planned), ends.spare.as_ref()]
+        };
+        if let Some(pieces) = cut::formable_pieces(ctx, &piece, known, path_no, next_cut) {
             return pieces
                 .into_iter()
                 .flat_map(|p| plan_path(ctx, p, path_no, depth + 1, next_cut))
@@ -430,32 +437,55 @@ fn other_end_for_roll(ctx: &Ctx, piece: &Piece, planned: &mut Planned) -> (Optio
 /// Bends that swing the formed part into the machine body: feeding the path from its other
 /// end forms it in the other order, and often clears the body where this order does not.
 /// (Once planned from the other end for the roll axis, the start is not tried again: it has
-/// the roll violation.) Returns the body hits of the plan kept.
+/// the roll violation.) Returns the body hits of the plan kept, and the other end's plan.
 fn other_end_for_body(
     ctx: &Ctx,
     piece: &Piece,
     planned: &mut Planned,
     other: Option<Planned>,
     from_other_end: bool,
-) -> Vec<clearance::BodyHit> {
+) -> Ends {
     let hits = |p: &Planned| p.body.clone();
-    let mut body = hits(planned);
-    if !body.is_empty() && !from_other_end {
-        let rev = other.unwrap_or_else(|| plan_piece(ctx, &piece.reversed()));
-        let rev_body = hits(&rev);
-        if rev_body.len() < body.len() && as_good_a_fit(ctx, &rev, planned) {
-            let note = format!(
-                "planned from the other end of the path: {} bend(s) swing the formed wire into \
-                 the machine body from there, {} from its start",
-                rev_body.len(),
-                body.len()
-            );
-            *planned = rev;
-            planned.wire.warnings.insert(0, note);
-            body = rev_body;
-        }
+    let body = hits(planned);
+    if body.is_empty() || from_other_end {
+        return Ends {
+            body,
+            spare: other.filter(|_| !from_other_end),
+            reversed: from_other_end,
+        };
     }
-    body
+    let rev = other.unwrap_or_else(|| plan_piece(ctx, &piece.reversed()));
+    let rev_body = hits(&rev);
+    if rev_body.len() < body.len() && as_good_a_fit(ctx, &rev, planned) {
+        let note = format!(
+            "planned from the other end of the path: {} bend(s) swing the formed wire into \
+             the machine body from there, {} from its start",
+            rev_body.len(),
+            body.len()
+        );
+        let fwd = std::mem::replace(planned, rev);
+        planned.wire.warnings.insert(0, note);
+        return Ends {
+            body: rev_body,
+            spare: Some(fwd),
+            reversed: true,
+        };
+    }
+    Ends {
+        body,
+        spare: Some(rev),
+        reversed: false,
+    }
+}
+
+/// The feed end [`other_end_for_body`] kept.
+struct Ends {
+    /// The body hits of the plan kept.
+    body: Vec<clearance::BodyHit>,
+    /// The plan from the other end, when it was made.
+    spare: Option<Planned>,
+    /// Whether the plan kept is from the piece's other end.
+    reversed: bool,
 }
 
 /// Deviations closer than this fraction of the tolerance are the same fit: the same path

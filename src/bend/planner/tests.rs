@@ -846,7 +846,7 @@ fn the_chair_path_that_collided_from_one_end_is_formed_from_the_other() {
         warnings: vec![],
     };
     assert!(plan_piece(&ctx, &piece.reversed()).body.is_empty());
-    let pieces = cut::formable_pieces(&ctx, &piece, 1, &mut 1).expect("cut");
+    let pieces = cut::formable_pieces(&ctx, &piece, [None, None], 1, &mut 1).expect("cut");
     assert_eq!(pieces.len(), 2);
     assert!(pieces.iter().all(|q| plan_piece(&ctx, q).body.is_empty()));
 }
