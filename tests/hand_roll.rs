@@ -80,10 +80,7 @@ fn planar_profile_makes_a_3d_kit_with_hand_rolls_that_simulate_true() {
 fn without_manual_roll_a_3d_wire_is_refused_naming_the_key() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let text = wireart::machine::Profile::bundled_text("planar")
-        .unwrap()
-        .replace("manual_roll = true", "manual_roll = false");
-    std::fs::write(d.join("flat-only.toml"), text).unwrap();
+    common::flat_only_profile(d);
     let cube = model("cube.obj");
     let o = wireart_in(
         &[

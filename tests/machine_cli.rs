@@ -255,12 +255,18 @@ fn several_wires_go_to_a_directory_with_stable_bytes() {
 }
 
 #[test]
-fn a_planar_machine_refuses_a_3d_wire() {
+fn a_planar_machine_rolls_by_hand_or_refuses_a_3d_wire() {
     let dir = tempfile::tempdir().unwrap();
     let p = Profile::load("planar").unwrap();
     let plan = write_plan(dir.path(), "chair.json", "planar", vec![chair(&p)]);
+    // The bundled planar bender is rolled by hand: the chair's two rolls are pauses.
+    let rolled = dir.path().join("rolled.gcode");
+    assert!(emit(&plan, "planar", &rolled, &[]).status.success());
+    let text = std::fs::read_to_string(&rolled).unwrap();
+    assert_eq!(text.matches("; HAND ROLL +90.000\n").count(), 2, "{text}");
+    let flat_only = common::flat_only_profile(dir.path());
     let out = dir.path().join("chair.gcode");
-    let o = emit(&plan, "planar", &out, &[]);
+    let o = emit(&plan, flat_only.to_str().unwrap(), &out, &[]);
     assert_eq!(o.status.code(), Some(3));
     assert!(
         stderr(&o).contains("wire 1, step 2: roll of 90.000°"),

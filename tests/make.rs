@@ -177,9 +177,10 @@ fn edges_kit_for_every_profile() {
         );
         check_kit(&t.path().join(profile), profile);
     }
-    // The planar bender cannot roll the wire: a 3D model's wires are refused, with the way out
-    // named, and nothing is written; with --allow-violations the kit is made anyway.
-    let mut extra = vec!["--profile", "planar"];
+    // A planar bender that cannot roll the wire (not even by hand): a 3D model's wires are
+    // refused, with the way out named, and nothing is written.
+    let flat_only = common::flat_only_profile(t.path());
+    let mut extra = vec!["--profile", flat_only.to_str().unwrap()];
     extra.extend_from_slice(FAST_EDGES);
     let out = make(t.path(), "planar", &extra);
     assert_eq!(out.status.code(), Some(3));

@@ -96,8 +96,16 @@ fn chair_plan_has_the_hand_worked_feeds() {
 fn limits_fail_with_exit_3_unless_allowed() {
     let dir = tempfile::tempdir().unwrap();
     chair(dir.path());
+    common::flat_only_profile(dir.path());
     let o = wireart_in(
-        &["plan", "chair.obj", "--profile", "planar", "-o", "p.json"],
+        &[
+            "plan",
+            "chair.obj",
+            "--profile",
+            "flat-only.toml",
+            "-o",
+            "p.json",
+        ],
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(3));
@@ -113,7 +121,7 @@ fn limits_fail_with_exit_3_unless_allowed() {
             "plan",
             "chair.obj",
             "--profile",
-            "planar",
+            "flat-only.toml",
             "--allow-violations",
             "-o",
             "p.json",

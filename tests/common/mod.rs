@@ -45,3 +45,14 @@ pub fn read_json(p: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
+
+/// The bundled `planar` profile without hand rolls (`axes.manual_roll = false`), written to
+/// `dir/flat-only.toml`: a 2D bender that refuses 3D wires.
+pub fn flat_only_profile(dir: &Path) -> PathBuf {
+    let text = wireart::machine::Profile::bundled_text("planar")
+        .expect("planar is bundled")
+        .replace("manual_roll = true", "manual_roll = false");
+    let p = dir.join("flat-only.toml");
+    std::fs::write(&p, text).expect("write flat-only.toml");
+    p
+}
