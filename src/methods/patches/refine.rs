@@ -34,6 +34,7 @@ use super::energy::{flatness, nearest, Target};
 use super::optim::{decay, Adam};
 use crate::geom::{Point3, Vec3};
 use crate::raster::View;
+use rayon::prelude::*;
 
 /// Options of the refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,9 +104,10 @@ pub fn tether_energy(w: &[Point3], target: &Target, weight: f64, gw: &mut [Vec3]
         return 0.0;
     }
     let k = 1.0 / w.len() as f64;
+    // The queries in parallel, the sum in sample order.
+    let near: Vec<usize> = w.par_iter().map(|p| nearest(&target.tree, p)).collect();
     let mut e = 0.0;
-    for (p, g) in w.iter().zip(gw.iter_mut()) {
-        let i = nearest(&target.tree, p);
+    for ((p, g), &i) in w.iter().zip(gw.iter_mut()).zip(&near) {
         let n = target.normals[i];
         let d = (p - target.points[i]).dot(&n);
         e += k * d * d;

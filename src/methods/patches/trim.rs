@@ -17,6 +17,7 @@
 use crate::geom::Point3;
 use crate::geom::UnionFind;
 use crate::raster::{self, Frame, Image, View};
+use rayon::prelude::*;
 
 /// Options of the trimming.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -144,7 +145,7 @@ impl Scene {
         let views: Vec<View> = raster::trim_views();
         let frames: Vec<Frame> = views.iter().map(|v| Frame::fit(v, vertices, res)).collect();
         let targets = views
-            .iter()
+            .par_iter()
             .zip(&frames)
             .map(|(v, f)| raster::render_triangles(vertices, triangles, v, f))
             .collect();
@@ -162,14 +163,30 @@ impl Scene {
     /// of the IoU between the filled outer contour of the drawing and the target's
     /// silhouette.
     pub fn score(&self, polylines: &[Vec<Point3>]) -> f64 {
-        let mut sum = 0.0;
-        for ((v, f), target) in self.views.iter().zip(&self.frames).zip(&self.targets) {
-            let lines = polylines.iter().map(|p| p.as_slice());
-            let drawing = raster::render_polylines(lines, v, f, self.radius);
-            sum += raster::iou(&raster::fill_outer_contour(&drawing, self.close), target);
-        }
-        sum / self.views.len() as f64
+        // One view per task, summed in view order.
+        let per_view: Vec<f64> = self
+            .views
+            .par_iter()
+            .zip(&self.frames)
+            .zip(&self.targets)
+            .map(|((v, f), target)| {
+                let lines = polylines.iter().map(|p| p.as_slice());
+                let drawing = raster::render_polylines(lines, v, f, self.radius);
+                raster::iou(&raster::fill_outer_contour(&drawing, self.close), target)
+            })
+            .collect();
+        mean_in_order(&per_view)
     }
+}
+
+/// `Σ v / n` summed from the first value to the last (0.0 + v₀ + v₁ + …), so that a
+/// parallel evaluation reduces like the sequential loop it replaced.
+fn mean_in_order(values: &[f64]) -> f64 {
+    let mut sum = 0.0;
+    for v in values {
+        sum += v;
+    }
+    sum / values.len() as f64
 }
 
 /// Trim `polylines` (one per curve, with end nodes `ends`) against the silhouettes of
@@ -246,11 +263,11 @@ impl<'a> Drawing<'a> {
     fn new(polylines: &[Vec<Point3>], sc: &'a Scene) -> Drawing<'a> {
         let drawn = sc
             .views
-            .iter()
+            .par_iter()
             .zip(&sc.frames)
             .map(|(v, f)| {
                 polylines
-                    .iter()
+                    .par_iter()
                     .map(|pl| raster::render_polylines([pl.as_slice()], v, f, sc.radius))
                     .collect()
             })
@@ -282,22 +299,26 @@ impl<'a> Drawing<'a> {
     /// contour filled, against the target silhouettes.
     fn score(&self, cov: &[Vec<u16>], without: Option<usize>) -> f64 {
         let (res, close, targets) = (self.sc.res, self.sc.close, &self.sc.targets);
-        let mut sum = 0.0;
-        for (vi, target) in targets.iter().enumerate() {
-            let img = Image {
-                res,
-                data: match without {
-                    Some(c) => cov[vi]
-                        .iter()
-                        .zip(&self.drawn[vi][c].data)
-                        .map(|(&n, &d)| n > d as u16)
-                        .collect(),
-                    None => cov[vi].iter().map(|&n| n > 0).collect(),
-                },
-            };
-            sum += raster::iou(&raster::fill_outer_contour(&img, close), target);
-        }
-        sum / targets.len() as f64
+        // One view per task, summed in view order.
+        let per_view: Vec<f64> = targets
+            .par_iter()
+            .enumerate()
+            .map(|(vi, target)| {
+                let img = Image {
+                    res,
+                    data: match without {
+                        Some(c) => cov[vi]
+                            .iter()
+                            .zip(&self.drawn[vi][c].data)
+                            .map(|(&n, &d)| n > d as u16)
+                            .collect(),
+                        None => cov[vi].iter().map(|&n| n > 0).collect(),
+                    },
+                };
+                raster::iou(&raster::fill_outer_contour(&img, close), target)
+            })
+            .collect();
+        mean_in_order(&per_view)
     }
 
     /// Take curve `c` out of the cover `cov`.
@@ -331,6 +352,10 @@ impl Graph<'_> {
 /// The lazy greedy's next deletion: candidates by highest stale score (lowest index on
 /// ties), re-scored until one's fresh score is at least every other stale score; bridges are
 /// marked `None`.
+///
+/// Scores are computed ahead in parallel batches ([`Fresh`]): every candidate still at +∞
+/// (each of those is scored before any can win) and the best few others. A score depends
+/// only on the cover and the candidate, so the choice is the same whatever the batch size.
 fn lazy_best(
     drawing: &Drawing,
     cov: &[Vec<u16>],
@@ -338,21 +363,14 @@ fn lazy_best(
     stale: &mut [Option<f64>],
     graph: &Graph,
 ) -> Option<(usize, f64)> {
+    let mut fresh = Fresh::new(kept.len());
     // The candidate with the highest stale score (lowest index on ties).
-    while let Some(c) = (0..kept.len())
-        .filter(|&c| stale[c].is_some())
-        .max_by(|&a, &b| {
-            stale[a]
-                .unwrap()
-                .total_cmp(&stale[b].unwrap())
-                .then(b.cmp(&a))
-        })
-    {
+    while let Some(c) = best_stale(stale, None) {
         if !graph.connected_without(kept, c) {
             stale[c] = None;
             continue;
         }
-        let s = drawing.score(cov, Some(c));
+        let s = fresh.score(drawing, cov, stale, c);
         stale[c] = Some(s);
         let others = (0..kept.len())
             .filter(|&o| o != c)
@@ -363,6 +381,72 @@ fn lazy_best(
         }
     }
     None
+}
+
+/// The candidate with the highest stale score, lowest index on ties, skipping those that
+/// `skip` says are done.
+fn best_stale(stale: &[Option<f64>], skip: Option<&dyn Fn(usize) -> bool>) -> Option<usize> {
+    (0..stale.len())
+        .filter(|&c| stale[c].is_some() && skip.is_none_or(|f| !f(c)))
+        .max_by(|&a, &b| {
+            stale[a]
+                .unwrap()
+                .total_cmp(&stale[b].unwrap())
+                .then(b.cmp(&a))
+        })
+}
+
+/// Fresh scores (against one cover) of the lazy greedy's candidates, computed in batches.
+struct Fresh {
+    scores: Vec<Option<f64>>,
+}
+
+impl Fresh {
+    fn new(n: usize) -> Fresh {
+        Fresh {
+            scores: vec![None; n],
+        }
+    }
+
+    /// The score without `c`; when it is not known yet, score `c` with a batch of other
+    /// candidates in parallel: all still at +∞, else the best `threads − 1` by stale score.
+    fn score(
+        &mut self,
+        drawing: &Drawing,
+        cov: &[Vec<u16>],
+        stale: &[Option<f64>],
+        c: usize,
+    ) -> f64 {
+        if let Some(s) = self.scores[c] {
+            return s;
+        }
+        let mut batch = vec![c];
+        let open = |o: usize| o != c && stale[o].is_some() && self.scores[o].is_none();
+        if stale[c] == Some(f64::INFINITY) {
+            batch.extend((0..stale.len()).filter(|&o| open(o) && stale[o] == Some(f64::INFINITY)));
+        } else {
+            let mut taken = vec![false; stale.len()];
+            taken[c] = true;
+            while batch.len() < rayon::current_num_threads() {
+                let skip = |o: usize| taken[o] || !open(o);
+                match best_stale(stale, Some(&skip)) {
+                    Some(o) => {
+                        taken[o] = true;
+                        batch.push(o);
+                    }
+                    None => break,
+                }
+            }
+        }
+        let scores: Vec<f64> = batch
+            .par_iter()
+            .map(|&o| drawing.score(cov, Some(o)))
+            .collect();
+        for (&o, s) in batch.iter().zip(scores) {
+            self.scores[o] = Some(s);
+        }
+        self.scores[c].expect("scored above")
+    }
 }
 
 /// The plain greedy's next deletion: the kept non-bridge curve whose removal scores best

@@ -24,6 +24,7 @@ use super::Target;
 use crate::geom::{Point3, Vec3};
 use crate::methods::patches::coons::bernstein;
 use crate::raster::{self, View};
+use rayon::prelude::*;
 
 /// Pixels per side of the outline images rendered from the model's triangles.
 pub const MESH_RES: usize = 128;
@@ -234,8 +235,9 @@ impl Outline {
     /// The nearest projected wire sample of every outline point.
     pub fn assign(&self, x: &[Point3], curves: &[[usize; 4]]) -> Assignment {
         let w = self.samples(x, curves);
+        // One view per task; `collect` keeps the view order.
         self.views
-            .iter()
+            .par_iter()
             .zip(&self.points)
             .map(|(v, qs)| {
                 let near = Nearest2::new(w.iter().map(|p| v.project(p)).collect());
@@ -313,27 +315,19 @@ impl Outline {
             return 0.0;
         }
         let k = 1.0 / (self.views.len() as f64 * w.len() as f64);
+        // The outside samples and their nearest outline points, one view per task; the
+        // terms are then summed in view and sample order.
+        let hits: Vec<Vec<(usize, (f64, f64), (f64, f64))>> = self
+            .views
+            .par_iter()
+            .zip(&self.points)
+            .zip(masks)
+            .map(|((v, qs), mask)| outside_samples(v, qs, mask, &w))
+            .collect();
         let mut gw = vec![Vec3::zeros(); w.len()];
         let mut e = 0.0;
-        for ((v, qs), mask) in self.views.iter().zip(&self.points).zip(masks) {
-            if qs.is_empty() {
-                continue;
-            }
-            let (frame, img) = (&mask.frame, &mask.image);
-            for (j, p) in w.iter().enumerate() {
-                let (px, py) = frame.pixel(v, p);
-                let (ix, iy) = (px.floor(), py.floor());
-                let res = img.res as f64;
-                let inside = ix >= 0.0
-                    && iy >= 0.0
-                    && ix < res
-                    && iy < res
-                    && img.data[iy as usize * img.res + ix as usize];
-                if inside {
-                    continue;
-                }
-                let pp = v.project(p);
-                let q = qs[mask.near.nearest(pp)];
+        for (v, hv) in self.views.iter().zip(&hits) {
+            for &(j, pp, q) in hv {
                 let (dx, dy) = (pp.0 - q.0, pp.1 - q.1);
                 e += k * (dx * dx + dy * dy);
                 gw[j] += (v.right * dx + v.up * dy) * (2.0 * k * weight);
@@ -342,6 +336,38 @@ impl Outline {
         self.backprop(curves, &gw, grad);
         e
     }
+}
+
+/// The wire samples `w` that project outside the silhouette `mask` of view `v`: for each,
+/// its index, its projection and the outline point of `qs` nearest to it, in sample order.
+fn outside_samples(
+    v: &View,
+    qs: &[(f64, f64)],
+    mask: &Mask,
+    w: &[Point3],
+) -> Vec<(usize, (f64, f64), (f64, f64))> {
+    if qs.is_empty() {
+        return Vec::new();
+    }
+    let (frame, img) = (&mask.frame, &mask.image);
+    let res = img.res as f64;
+    w.iter()
+        .enumerate()
+        .filter(|(_, p)| {
+            let (px, py) = frame.pixel(v, p);
+            let (ix, iy) = (px.floor(), py.floor());
+            let inside = ix >= 0.0
+                && iy >= 0.0
+                && ix < res
+                && iy < res
+                && img.data[iy as usize * img.res + ix as usize];
+            !inside
+        })
+        .map(|(j, p)| {
+            let pp = v.project(p);
+            (j, pp, qs[mask.near.nearest(pp)])
+        })
+        .collect()
 }
 
 #[cfg(test)]
