@@ -159,3 +159,45 @@ fn refinement_raises_the_silhouette_scores_and_can_be_turned_off() {
     // And on the 6 evaluation views (two of them, 0° and 180°, are among its 17).
     assert!(iou[1] > iou[0] + 0.01, "eval IoU {} → {}", iou[0], iou[1]);
 }
+
+#[test]
+fn every_part_of_a_ten_part_model_gets_curves() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ten.json");
+    let o = generate("ten-parts.obj", &out, &["--refine", "40"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = read_json(&out);
+    assert_eq!(v["meta"]["parts"], 10);
+    // Each part had its own budget, the small ones at least the floor.
+    let budgets = v["meta"]["part_budgets"].as_array().unwrap();
+    assert_eq!(budgets.len(), 10);
+    for b in budgets {
+        assert!(b[0].as_u64().unwrap() >= 256, "{b}");
+    }
+    // Every part's bounding box holds some curve.
+    let mesh = wireart::mesh::load(&model("ten-parts.obj")).unwrap().mesh;
+    let parts = wireart::methods::patches::input::parts(&mesh, 0.0);
+    assert_eq!(parts.len(), 10);
+    let net = wireart::WireNetwork::read(&out).unwrap();
+    for (k, p) in parts.iter().enumerate() {
+        let b = wireart::geom::Aabb::from_points(
+            p.faces
+                .iter()
+                .flat_map(|&f| mesh.triangles[f])
+                .map(|i| mesh.vertices[i])
+                .collect::<Vec<_>>()
+                .iter(),
+        )
+        .unwrap();
+        let pad = 0.1 * b.max_side();
+        let inside = |q: &wireart::geom::Point3| {
+            (0..3).all(|a| q[a] >= b.min[a] - pad && q[a] <= b.max[a] + pad)
+        };
+        let curves = net
+            .curves
+            .iter()
+            .filter(|c| c.points.iter().all(inside))
+            .count();
+        assert!(curves >= 1, "part {k} ({:?}) has no curve", b);
+    }
+}

@@ -1,6 +1,8 @@
 //! Benchmark section `patches`: the Coons-patch fit alone per model (1,500 Adam iterations
 //! on 4,096 points with `sphere24`), then the whole method per model with its evaluation (6-view IoU
 //! mean and std, Hu distance, curves). Networks are written to `target/bench-patches/`.
+//! Each is timed on a pool of 1 thread and on one of every core (`threads` and `speedup`, 1
+//! thread over all, in the second row); `PATCHES_MODELS=a,b` restricts the models.
 
 use super::table::{Bench, Row};
 use serde_json::{json, Map};
@@ -26,6 +28,55 @@ fn cpu_ms() -> f64 {
         (f[10] + f[11]) * 10.0
     } else {
         f64::NAN
+    }
+}
+
+/// The thread counts timed: 1 and every core (just 1 on a single core).
+fn thread_counts() -> Vec<usize> {
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if all > 1 {
+        vec![1, all]
+    } else {
+        vec![1]
+    }
+}
+
+/// Run `f` on a pool of `threads` threads; its wall time in ms and its result.
+fn timed<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> (f64, T) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
+    pool.install(|| {
+        let t = Instant::now();
+        let r = f();
+        (t.elapsed().as_secs_f64() * 1e3, r)
+    })
+}
+
+/// Push one row per thread count of `times` (ms, extras), the speed-up (first over each)
+/// in the later rows.
+fn push_rows(
+    bench: &mut Bench,
+    case: &str,
+    times: Vec<(usize, f64, Map<String, serde_json::Value>)>,
+) {
+    let first = times.first().map_or(f64::NAN, |t| t.1);
+    for (threads, ms, mut extra) in times {
+        extra.insert("threads".into(), json!(threads));
+        if threads > 1 {
+            extra.insert(
+                "speedup".into(),
+                json!(((first / ms) * 100.0).round() / 100.0),
+            );
+        }
+        eprintln!("  patches    {case:<48} {threads} thr {ms:>10.1} ms {extra:?}");
+        bench.push(Row {
+            section: "patches".into(),
+            case: format!("{case} ({threads} thr)"),
+            ms,
+            extra,
+        });
     }
 }
 
@@ -58,24 +109,28 @@ pub fn run(bench: &mut Bench) {
                 let plane = symmetry::detect(&target);
                 let t = Template::sphere24();
                 let name = path.file_name().unwrap().to_string_lossy().into_owned();
-                bench.run(
-                    "patches",
-                    &format!("fit sphere24 1500 it 4096 pts ({name})"),
-                    || {
-                        let c0 = cpu_ms();
-                        let (_, r) = optim::fit(
+                let mut times = Vec::new();
+                for threads in thread_counts() {
+                    let c0 = cpu_ms();
+                    let (ms, (_, r)) = timed(threads, || {
+                        optim::fit(
                             &t,
                             &mut target,
                             &w,
                             plane,
                             &optim::FitOptions::default(),
                             &NoProgress,
-                        );
-                        let mut m = Map::new();
-                        m.insert("cpu_ms".into(), json!((cpu_ms() - c0).round()));
-                        m.insert("chamfer".into(), json!((r.chamfer * 1e6).round() / 1e6));
-                        m
-                    },
+                        )
+                    });
+                    let mut m = Map::new();
+                    m.insert("cpu_ms".into(), json!((cpu_ms() - c0).round()));
+                    m.insert("chamfer".into(), json!((r.chamfer * 1e6).round() / 1e6));
+                    times.push((threads, ms, m));
+                }
+                push_rows(
+                    bench,
+                    &format!("fit sphere24 1500 it 4096 pts ({name})"),
+                    times,
                 );
             }
         }
@@ -92,20 +147,35 @@ pub fn run(bench: &mut Bench) {
                 continue;
             }
         };
-        let t = Instant::now();
-        let c0 = cpu_ms();
-        let net = match generate(&mesh, &PatchesOptions::default(), &NoProgress) {
-            Ok(n) => n,
-            Err(e) => {
-                eprintln!("patches: {name}: {e}");
-                continue;
+        let mut times = Vec::new();
+        let mut last = None;
+        for threads in thread_counts() {
+            let c0 = cpu_ms();
+            let (ms, net) = timed(threads, || {
+                generate(&mesh, &PatchesOptions::default(), &NoProgress)
+            });
+            let net = match net {
+                Ok(n) => n,
+                Err(e) => {
+                    eprintln!("patches: {name}: {e}");
+                    break;
+                }
+            };
+            let mut m = Map::new();
+            m.insert("cpu_ms".into(), json!((cpu_ms() - c0).round()));
+            // The thread count must not change the network.
+            if let Some(prev) = &last {
+                m.insert("same_network".into(), json!(prev == &net.to_json_string()));
             }
+            last = Some(net.to_json_string());
+            times.push((threads, ms, m, net));
+        }
+        let Some((_, _, _, net)) = times.last() else {
+            continue;
         };
-        let ms = t.elapsed().as_secs_f64() * 1e3;
-        let cpu = (cpu_ms() - c0).round();
+        let net = net.clone();
         let _ = net.write(&out_dir.join(name.replace(".obj", ".json")), true);
         let mut extra = Map::new();
-        extra.insert("cpu_ms".into(), json!(cpu));
         extra.insert("template".into(), net.meta["template"].clone());
         extra.insert("kept_curves".into(), net.meta["kept_curves"].clone());
         if let Ok(r) = evaluate(&mesh, &net, &name, &EvalOptions::default()) {
@@ -116,12 +186,13 @@ pub fn run(bench: &mut Bench) {
             extra.insert("hu".into(), json!(r3(r.hu_distance)));
             extra.insert("wires".into(), json!(r.wires));
         }
-        eprintln!("  patches    {name:<40} {ms:>10.1} ms {extra:?}");
-        bench.push(Row {
-            section: "patches".into(),
-            case: format!("generate {name}"),
-            ms,
-            extra,
-        });
+        let rows = times
+            .into_iter()
+            .map(|(threads, ms, mut m, _)| {
+                m.extend(extra.clone());
+                (threads, ms, m)
+            })
+            .collect();
+        push_rows(bench, &format!("generate {name}"), rows);
     }
 }

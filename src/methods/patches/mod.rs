@@ -4,7 +4,8 @@
 //! the model; the patch boundaries become the wires. Pipeline of [`generate`]:
 //!
 //! 1. [`input`]: keep the parts above a size threshold, normalise them to [−1, 1]³ and take
-//!    area-uniform samples with outward normals (4,096 by default).
+//!    area-uniform samples with outward normals (4,096 by default; a model of several parts
+//!    shares them by area, [`parts`]).
 //! 2. [`template`]: per part, a torus template for genus 1 and a sphere template otherwise
 //!    (there is no higher-genus template), unless one is given; a model of one kept part
 //!    gets the 54-patch templates (`sphere54`, `torus54`: 108 curves to trim from), a model
@@ -16,7 +17,8 @@
 //! 3. `coons`: Eq. 1 and its partials as fixed linear maps of the control points.
 //! 4. [`energy`]: Eq. 5–16 with exact gradients, plus a wire-outline term of ours
 //!    (`energy::outline`); [`saliency`]: per-point stage weights.
-//! 5. [`optim`]: coarse-to-fine Adam fit (Algorithm 1).
+//! 5. [`optim`]: coarse-to-fine Adam fit (Algorithm 1); several parts are fitted each on
+//!    its own, in parallel ([`parts`]).
 //! 6. `refine` (ours) all boundary curves onto the silhouettes' outlines, then `trim`:
 //!    greedy, connected wire trimming against 9 silhouettes (§3.4), then `refine` the kept
 //!    curves alone. Each refinement is kept only when the trimming score does not drop.
@@ -27,6 +29,8 @@ pub(crate) mod coons;
 pub mod energy;
 pub mod input;
 pub mod optim;
+pub mod parts;
+pub(crate) mod refill;
 pub(crate) mod refine;
 pub mod saliency;
 pub mod template;
@@ -227,20 +231,26 @@ pub fn generate(
         return Err(PatchesError::Degenerate);
     }
     let norm = input::normalisation(mesh, &parts).ok_or(PatchesError::Degenerate)?;
-    let (pts, nrm) = input::sample(mesh, &parts, &norm, opts.points.max(64), opts.seed);
-    let area: f64 = parts.iter().map(|p| p.area).sum::<f64>() / (norm.half * norm.half);
-    let mut target = Target::new(pts, nrm, area);
 
-    // 2. One template per part, on the part's normalised bounding box.
-    let template = model_template(mesh, &parts, &norm, &opts.template);
-    let (tri_vertices, tris) = kept_triangles(mesh, &parts, &norm);
-    target.triangles = Some((tri_vertices.clone(), tris.clone()));
-
-    // 3–5. Stage weights, symmetry, fit.
-    let (x, report, plane) = fit_template(&template, &mut target, &opts.fit, progress);
+    // 2–5. One template per part, on the part's normalised bounding box; stage weights,
+    // symmetry, fit.
+    let templates = part_templates(mesh, &parts, &norm, &opts.template);
+    let Fitted {
+        template,
+        target,
+        x,
+        report,
+        plane,
+        budgets,
+    } = if parts.len() == 1 {
+        fit_whole(mesh, &parts, &norm, templates, opts, progress)
+    } else {
+        fit_each(mesh, &parts, &norm, templates, opts, progress)
+    };
     if !x.iter().all(is_finite) {
         return Err(PatchesError::Diverged);
     }
+    let (tri_vertices, tris) = target.triangles.as_ref().expect("the target has triangles");
 
     // 6. Refinement and trimming, all scored against one rendering of the target's
     // silhouettes in the trimming views.
@@ -248,7 +258,7 @@ pub fn generate(
         curves: opts.curves,
         ..opts.trim
     };
-    let scene = trim::Scene::new(&tri_vertices, &tris, &trim_opts);
+    let scene = trim::Scene::new(tri_vertices, tris, &trim_opts);
     let refiner = Refiner {
         template: &template,
         target: &target,
@@ -282,6 +292,11 @@ pub fn generate(
         "refined_iou": wires.refined_score.map(r6),
         "chamfer": r6(report.chamfer),
     });
+    let mut meta = meta;
+    if let (Some(b), serde_json::Value::Object(m)) = (budgets, &mut meta) {
+        let list: Vec<[usize; 2]> = b.iter().map(|b| [b.points, b.samples_per_side]).collect();
+        m.insert("part_budgets".into(), json!(list));
+    }
     if let serde_json::Value::Object(m) = meta {
         net.meta = m;
     }
@@ -293,15 +308,14 @@ fn r6(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
 }
 
-/// Step 2: one template per part, on the part's normalised bounding box; several parts'
-/// templates are concatenated.
-fn model_template(
+/// Step 2: one template per part, on the part's normalised bounding box.
+fn part_templates(
     mesh: &Mesh,
     parts: &[input::Part],
     norm: &input::Normalisation,
     choice: &TemplateChoice,
-) -> Template {
-    let templates: Vec<Template> = parts
+) -> Vec<Template> {
+    parts
         .iter()
         .map(|p| {
             let b = crate::geom::Aabb::from_points(
@@ -315,16 +329,93 @@ fn model_template(
             .expect("a kept part has vertices");
             part_template(choice, p.genus, parts.len() == 1, b.min, b.max)
         })
-        .collect();
-    if templates.len() == 1 {
-        templates[0].clone()
-    } else {
-        Template::concat(&templates)
+        .collect()
+}
+
+/// Steps 2–5's result: the model's template (the parts' concatenated), the target the
+/// refinement reads (all parts' samples and triangles), the fitted controls, the final
+/// energies, the mirror plane, and the parts' budgets when they were fitted one by one.
+struct Fitted {
+    template: Template,
+    target: Target,
+    x: Vec<Point3>,
+    report: optim::EnergyReport,
+    plane: Option<energy::symmetry::Plane>,
+    budgets: Option<Vec<parts::Budget>>,
+}
+
+/// Steps 2–5 for a model of one kept part: one target of `opts.points` samples.
+fn fit_whole(
+    mesh: &Mesh,
+    parts: &[input::Part],
+    norm: &input::Normalisation,
+    mut templates: Vec<Template>,
+    opts: &PatchesOptions,
+    progress: &dyn Progress,
+) -> Fitted {
+    let (pts, nrm) = input::sample(mesh, parts, norm, opts.points.max(64), opts.seed);
+    let area: f64 = parts.iter().map(|p| p.area).sum::<f64>() / (norm.half * norm.half);
+    let mut target = Target::new(pts, nrm, area);
+    target.triangles = Some(kept_triangles(mesh, parts, norm));
+    let template = templates.swap_remove(0);
+    let (x, report, plane) = fit_template(&template, &mut target, &opts.fit, progress);
+    Fitted {
+        template,
+        target,
+        x,
+        report,
+        plane,
+        budgets: None,
+    }
+}
+
+/// Steps 2–5 for a model of several kept parts: each part fitted on its own, in parallel,
+/// with the budget shared by area ([`parts`]). The final energies are the parts' weighted by
+/// area; no mirror plane is reported (each part has its own).
+fn fit_each(
+    mesh: &Mesh,
+    kept: &[input::Part],
+    norm: &input::Normalisation,
+    templates: Vec<Template>,
+    opts: &PatchesOptions,
+    progress: &dyn Progress,
+) -> Fitted {
+    let fits = parts::fit_parts(
+        mesh,
+        kept,
+        &templates,
+        norm,
+        opts.points.max(64),
+        opts.seed,
+        &opts.fit,
+        progress,
+    );
+    let x = parts::concat_controls(&templates, &fits);
+    let total: f64 = kept.iter().map(|p| p.area).sum();
+    let mut report = optim::EnergyReport::default();
+    for (p, f) in kept.iter().zip(&fits) {
+        report.chamfer += f.report.chamfer * p.area / total;
+    }
+    let budgets = fits.iter().map(|f| f.budget).collect();
+    let (mut pts, mut nrm) = (Vec::new(), Vec::new());
+    for f in fits {
+        pts.extend(f.points);
+        nrm.extend(f.normals);
+    }
+    let mut target = Target::new(pts, nrm, total / (norm.half * norm.half));
+    target.triangles = Some(kept_triangles(mesh, kept, norm));
+    Fitted {
+        template: Template::concat(&templates),
+        target,
+        x,
+        report,
+        plane: None,
+        budgets: Some(budgets),
     }
 }
 
 /// The kept parts' triangles in normalised coordinates, three vertices of their own each.
-fn kept_triangles(
+pub(crate) fn kept_triangles(
     mesh: &Mesh,
     parts: &[input::Part],
     norm: &input::Normalisation,
@@ -345,7 +436,7 @@ fn kept_triangles(
 
 /// Steps 3–5: the stage weights (uniform, visual saliency, feature saliency), the symmetry
 /// plane, and the fit. Returns the fitted controls, the final energies and the plane.
-fn fit_template(
+pub(crate) fn fit_template(
     template: &Template,
     target: &mut Target,
     fit: &optim::FitOptions,

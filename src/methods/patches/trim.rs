@@ -14,6 +14,7 @@
 //! curves are counted as the output network has them, after chains through degree-2 nodes
 //! are joined into one curve ([`joined_count`]); otherwise as template curves.
 
+use super::refill::{self, Base};
 use crate::geom::Point3;
 use crate::geom::UnionFind;
 use crate::raster::{self, Frame, Image, View};
@@ -201,7 +202,7 @@ pub fn trim(
     let drawing = Drawing::new(polylines, sc);
     let mut kept = vec![true; polylines.len()];
     let mut cov = drawing.cover(&kept);
-    let initial = drawing.score(&cov, None);
+    let initial = drawing.score(&cov);
     let mut current = initial;
     let graph = Graph {
         ends,
@@ -295,27 +296,49 @@ impl<'a> Drawing<'a> {
             .collect()
     }
 
-    /// Mean IoU over the views of the drawing `cov` (without curve `without`), its outer
-    /// contour filled, against the target silhouettes.
-    fn score(&self, cov: &[Vec<u16>], without: Option<usize>) -> f64 {
+    /// Mean IoU over the views of the drawing `cov`, its outer contour filled, against the
+    /// target silhouettes.
+    fn score(&self, cov: &[Vec<u16>]) -> f64 {
         let (res, close, targets) = (self.sc.res, self.sc.close, &self.sc.targets);
         // One view per task, summed in view order.
         let per_view: Vec<f64> = targets
             .par_iter()
-            .enumerate()
-            .map(|(vi, target)| {
+            .zip(cov)
+            .map(|(target, cv)| {
                 let img = Image {
                     res,
-                    data: match without {
-                        Some(c) => cov[vi]
-                            .iter()
-                            .zip(&self.drawn[vi][c].data)
-                            .map(|(&n, &d)| n > d as u16)
-                            .collect(),
-                        None => cov[vi].iter().map(|&n| n > 0).collect(),
-                    },
+                    data: cv.iter().map(|&n| n > 0).collect(),
                 };
                 raster::iou(&raster::fill_outer_contour(&img, close), target)
+            })
+            .collect();
+        mean_in_order(&per_view)
+    }
+
+    /// The fill of the drawing `cov` in every view, from which [`Drawing::score_without`]
+    /// scores the candidates.
+    fn bases(&self, cov: &[Vec<u16>]) -> Vec<Base> {
+        cov.par_iter()
+            .zip(&self.sc.targets)
+            .map(|(cv, t)| Base::new(cv, self.sc.res, self.sc.close, t))
+            .collect()
+    }
+
+    /// Mean IoU over the views of the drawing `cov` without curve `c`, its outer contour
+    /// filled, against the target silhouettes: the same value as [`Drawing::score`] of
+    /// that drawing, computed incrementally from `bases` ([`super::refill`]).
+    fn score_without(&self, cov: &[Vec<u16>], bases: &[Base], c: usize) -> f64 {
+        let disk = refill::disk(self.sc.close);
+        let per_view: Vec<f64> = bases
+            .par_iter()
+            .enumerate()
+            .map(|(vi, base)| {
+                base.iou_without(
+                    &cov[vi],
+                    &self.drawn[vi][c].data,
+                    &self.sc.targets[vi],
+                    &disk,
+                )
             })
             .collect();
         mean_in_order(&per_view)
@@ -363,7 +386,7 @@ fn lazy_best(
     stale: &mut [Option<f64>],
     graph: &Graph,
 ) -> Option<(usize, f64)> {
-    let mut fresh = Fresh::new(kept.len());
+    let mut fresh = Fresh::new(drawing, cov);
     // The candidate with the highest stale score (lowest index on ties).
     while let Some(c) = best_stale(stale, None) {
         if !graph.connected_without(kept, c) {
@@ -396,15 +419,18 @@ fn best_stale(stale: &[Option<f64>], skip: Option<&dyn Fn(usize) -> bool>) -> Op
         })
 }
 
-/// Fresh scores (against one cover) of the lazy greedy's candidates, computed in batches.
+/// Fresh scores (against one cover) of the lazy greedy's candidates, computed in batches
+/// from the cover's fill.
 struct Fresh {
     scores: Vec<Option<f64>>,
+    bases: Vec<Base>,
 }
 
 impl Fresh {
-    fn new(n: usize) -> Fresh {
+    fn new(drawing: &Drawing, cov: &[Vec<u16>]) -> Fresh {
         Fresh {
-            scores: vec![None; n],
+            scores: vec![None; drawing.drawn.first().map_or(0, |d| d.len())],
+            bases: drawing.bases(cov),
         }
     }
 
@@ -440,7 +466,7 @@ impl Fresh {
         }
         let scores: Vec<f64> = batch
             .par_iter()
-            .map(|&o| drawing.score(cov, Some(o)))
+            .map(|&o| drawing.score_without(cov, &self.bases, o))
             .collect();
         for (&o, s) in batch.iter().zip(scores) {
             self.scores[o] = Some(s);
@@ -457,13 +483,14 @@ fn exhaustive_best(
     kept: &mut [bool],
     graph: &Graph,
 ) -> Option<(usize, f64)> {
+    let bases = drawing.bases(cov);
     let mut best: Option<(usize, f64)> = None;
     for c in 0..kept.len() {
         if !kept[c] {
             continue;
         }
         if graph.connected_without(kept, c) {
-            let s = drawing.score(cov, Some(c));
+            let s = drawing.score_without(cov, &bases, c);
             if best.is_none_or(|(_, b)| s > b) {
                 best = Some((c, s));
             }

@@ -317,7 +317,7 @@ impl Outline {
         let k = 1.0 / (self.views.len() as f64 * w.len() as f64);
         // The outside samples and their nearest outline points, one view per task; the
         // terms are then summed in view and sample order.
-        let hits: Vec<Vec<(usize, (f64, f64), (f64, f64))>> = self
+        let hits: Vec<Vec<Outside>> = self
             .views
             .par_iter()
             .zip(&self.points)
@@ -338,14 +338,13 @@ impl Outline {
     }
 }
 
+/// A wire sample outside a view's silhouette: its index, its projection and the nearest
+/// outline point.
+type Outside = (usize, (f64, f64), (f64, f64));
+
 /// The wire samples `w` that project outside the silhouette `mask` of view `v`: for each,
 /// its index, its projection and the outline point of `qs` nearest to it, in sample order.
-fn outside_samples(
-    v: &View,
-    qs: &[(f64, f64)],
-    mask: &Mask,
-    w: &[Point3],
-) -> Vec<(usize, (f64, f64), (f64, f64))> {
+fn outside_samples(v: &View, qs: &[(f64, f64)], mask: &Mask, w: &[Point3]) -> Vec<Outside> {
     if qs.is_empty() {
         return Vec::new();
     }

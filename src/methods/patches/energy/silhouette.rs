@@ -118,30 +118,67 @@ fn kernel(c: f64) -> (i64, [f64; 7], [f64; 7]) {
     (c0, w, dw)
 }
 
-/// Splat weighted points into the density images of the views, one view per task (each
-/// image is summed over the points in their order, whatever the thread count).
+/// The splat kernels of one point in one view: its first pixel column and row, and the 1D
+/// weights and derivatives along x and y ([`kernel`]).
+#[derive(Debug, Clone, Copy)]
+struct Splat {
+    x0: i64,
+    wx: [f64; 7],
+    dwx: [f64; 7],
+    y0: i64,
+    wy: [f64; 7],
+    dwy: [f64; 7],
+}
+
+/// The kernels of every point in every view (`[view][point]`), one view per task: computed
+/// once per evaluation and read by both the splat and its gradient.
+fn splats(views: &[SilView], points: &[Point3]) -> Vec<Vec<Splat>> {
+    views
+        .par_iter()
+        .map(|sv| {
+            points
+                .iter()
+                .map(|p| {
+                    let (x, y) = sv.pixel(p);
+                    let (x0, wx, dwx) = kernel(x);
+                    let (y0, wy, dwy) = kernel(y);
+                    Splat {
+                        x0,
+                        wx,
+                        dwx,
+                        y0,
+                        wy,
+                        dwy,
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Splat weighted points (their kernels `splats`, `[view][point]`) into the density images
+/// of the views, one view per task (each image is summed over the points in their order,
+/// whatever the thread count).
 fn density(
     views: &[SilView],
-    points: &[Point3],
+    splats: &[Vec<Splat>],
     weights: &(dyn Fn(usize) -> f64 + Sync),
 ) -> Vec<Vec<f64>> {
     views
         .par_iter()
-        .map(|sv| {
+        .zip(splats)
+        .map(|(sv, ks)| {
             let mut im = vec![0.0; RES * RES];
             let inv_px = 1.0 / sv.pixel_area();
-            for (i, p) in points.iter().enumerate() {
+            for (i, k) in ks.iter().enumerate() {
                 let a = weights(i) * inv_px;
-                let (x, y) = sv.pixel(p);
-                let (x0, wx, _) = kernel(x);
-                let (y0, wy, _) = kernel(y);
-                for (dy, wyv) in wy.iter().enumerate() {
-                    let py = y0 + dy as i64;
+                for (dy, wyv) in k.wy.iter().enumerate() {
+                    let py = k.y0 + dy as i64;
                     if py < 0 || py >= RES as i64 {
                         continue;
                     }
-                    for (dx, wxv) in wx.iter().enumerate() {
-                        let px = x0 + dx as i64;
+                    for (dx, wxv) in k.wx.iter().enumerate() {
+                        let px = k.x0 + dx as i64;
                         if px < 0 || px >= RES as i64 {
                             continue;
                         }
@@ -170,7 +207,7 @@ impl Silhouettes {
             })
             .collect();
         let w = target.area / target.points.len().max(1) as f64;
-        let d = density(&views, &target.points, &|_| w);
+        let d = density(&views, &splats(&views, &target.points), &|_| w);
         Silhouettes {
             views,
             target: d
@@ -186,7 +223,8 @@ impl Silhouettes {
     /// their energies summed in view order; the gradient is taken one sample per task, each
     /// summing its views in view order.
     pub fn energy(&self, surf: &Surface, weight: f64, g: &mut SurfaceGrad) -> f64 {
-        let d = density(&self.views, &surf.pos, &|i| surf.area[i]);
+        let ks = splats(&self.views, &surf.pos);
+        let d = density(&self.views, &ks, &|i| surf.area[i]);
         // Eq. 12 and ∂E/∂D per pixel.
         let norm = 1.0 / (self.views.len() * RES * RES) as f64;
         let per_view: Vec<(f64, Vec<f64>)> = d
@@ -215,8 +253,8 @@ impl Silhouettes {
             .zip(g.area.par_iter_mut())
             .enumerate()
             .for_each(|(i, (gp, ga))| {
-                for (sv, (_, gdk)) in self.views.iter().zip(&per_view) {
-                    let (dp, da) = splat_gradient(sv, gdk, &surf.pos[i], surf.area[i], weight);
+                for ((sv, (_, gdk)), kv) in self.views.iter().zip(&per_view).zip(&ks) {
+                    let (dp, da) = splat_gradient(sv, gdk, &kv[i], surf.area[i], weight);
                     *gp += dp;
                     *ga += da;
                 }
@@ -225,15 +263,13 @@ impl Silhouettes {
     }
 }
 
-/// `weight ×` the gradient of `Σ_p gdk(p) D(p)` with respect to one sample's position `p`
-/// and area weight `area` through its splat in view `sv`.
-fn splat_gradient(sv: &SilView, gdk: &[f64], p: &Point3, area: f64, weight: f64) -> (Vec3, f64) {
+/// `weight ×` the gradient of `Σ_p gdk(p) D(p)` with respect to one sample's position and
+/// area weight `area` through its splat `k` in view `sv`.
+fn splat_gradient(sv: &SilView, gdk: &[f64], k: &Splat, area: f64, weight: f64) -> (Vec3, f64) {
     let inv_px = 1.0 / sv.pixel_area();
     let s = sv.frame.scale;
     let a = area * inv_px;
-    let (x, y) = sv.pixel(p);
-    let (x0, wx, dwx) = kernel(x);
-    let (y0, wy, dwy) = kernel(y);
+    let (x0, wx, dwx, y0, wy, dwy) = (k.x0, &k.wx, &k.dwx, k.y0, &k.wy, &k.dwy);
     let (mut gx, mut gy, mut gw) = (0.0, 0.0, 0.0);
     for dy in 0..7 {
         let py = y0 + dy as i64;
