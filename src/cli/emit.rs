@@ -19,6 +19,9 @@ pub struct Args {
     /// extension (e.g. part.gcode).
     #[arg(long, short = 'o')]
     output: PathBuf,
+    /// Print the summary as JSON on stdout (the files written, lines and bends per wire).
+    #[arg(long)]
+    json: bool,
 }
 
 /// File name of wire `i` (1-based) of `n`: wire-01.gcode, or wider when n > 99.
@@ -78,7 +81,34 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         }
         dir.commit()?;
     }
-    if !ctx.quiet {
+    if args.json {
+        let files: Vec<_> = programs
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let path = if single {
+                    args.output.clone()
+                } else {
+                    args.output.join(wire_file_name(i + 1, n))
+                };
+                serde_json::json!({
+                    "wire": i + 1,
+                    "file": path.display().to_string(),
+                    "lines": p.lines.len(),
+                    "bends": plan.wires[i].bend_count(),
+                })
+            })
+            .collect();
+        let summary = serde_json::json!({
+            "profile": profile.name(),
+            "output": args.output.display().to_string(),
+            "programs": n,
+            "lines": lines,
+            "bends": bends,
+            "files": files,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else if !ctx.quiet {
         eprintln!(
             "wrote {n} program{} ({lines} lines, {bends} bends) for profile {} to {}",
             if n == 1 { "" } else { "s" },

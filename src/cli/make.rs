@@ -42,6 +42,9 @@ pub struct Args {
     /// Output directory (refused when it exists, unless --force).
     #[arg(short, long, value_name = "DIR", default_value = "wireart-out")]
     pub output: PathBuf,
+    /// Print the kit's report (as in report.json) and the stage times as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub edges: EdgesArgs,
     #[command(flatten)]
@@ -114,10 +117,29 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         .exit_code(Exit::Check);
     }
     let dest = made.write(out).classified()?;
-    if !ctx.quiet {
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json_summary(&made, load_s, &dest))?
+        );
+    } else if !ctx.quiet {
         print_summary(&made, load_s, &dest);
     }
     Ok(())
+}
+
+/// `--json`: where the kit went, its report and the stage times (seconds; not in the kit,
+/// which stays deterministic).
+fn json_summary(made: &Kit, load_s: f64, dest: &Path) -> serde_json::Value {
+    let times: serde_json::Map<String, serde_json::Value> = std::iter::once(("load", load_s))
+        .chain(made.times.iter().copied())
+        .map(|(n, s)| (n.to_string(), serde_json::json!(s)))
+        .collect();
+    serde_json::json!({
+        "output": dest.display().to_string(),
+        "report": made.report,
+        "times_s": times,
+    })
 }
 
 /// The summary `make` prints.

@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod completions;
 mod emit;
 mod eval;
 pub mod exit;
@@ -13,7 +14,9 @@ mod generate_patches;
 mod info;
 mod keys;
 mod make;
+mod manpage;
 mod paths;
+mod pipe;
 mod plan;
 mod ports;
 mod preview;
@@ -25,11 +28,12 @@ mod signals;
 mod simulate;
 mod stream;
 mod tubes;
+mod version;
 
 /// Turn 3D models into wire sculptures and CNC wire-bending programs.
 #[derive(Parser)]
-#[command(name = "wireart", version, about, long_about = None)]
-struct Cli {
+#[command(name = "wireart", version = version::LONG, about, long_about = None)]
+pub struct Cli {
     /// No progress bars and no summary output.
     #[arg(short, long, global = true)]
     quiet: bool,
@@ -79,6 +83,10 @@ enum Command {
     Eval(eval::Args),
     /// From a model to a fabrication kit in one command.
     Make(make::Args),
+    /// Print the shell completion script (bash, zsh, fish, powershell).
+    Completions(completions::Args),
+    /// Print the manual page (roff), or write one page per subcommand with -o DIR.
+    Manpage(manpage::Args),
 }
 
 /// Refuse an output path that is one of `inputs`, holds one, or is (or holds) the current
@@ -106,6 +114,7 @@ pub fn main() -> ExitCode {
         force: cli.force,
     };
     if !matches!(cli.command, Command::Stream(_)) && !serves(&cli.command) {
+        pipe::end_on_closed_pipe();
         signals::install();
     }
     let result = match cli.command {
@@ -123,6 +132,8 @@ pub fn main() -> ExitCode {
         Command::Tubes(a) => tubes::run(a, ctx),
         Command::Eval(a) => eval::run(a, ctx),
         Command::Make(a) => make::run(a, ctx),
+        Command::Completions(a) => completions::run(a, ctx),
+        Command::Manpage(a) => manpage::run(a, ctx),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -171,7 +171,7 @@ fn json_report(args: &Args, ps: &PathSet, run: &Figures) -> serde_json::Value {
         .enumerate()
         .map(|(i, (p, s))| {
             json!({
-                "path": i,
+                "path": i + 1,
                 "curves": s.curves,
                 "closed": p.closed,
                 "length": s.length,
@@ -205,7 +205,7 @@ fn print_table(args: &Args, ps: &PathSet, run: &Figures) {
     for (i, (p, s)) in ps.paths.iter().zip(ps.stats()).enumerate() {
         println!(
             "{:>5} {:>7} {:>6} {:>12.4} {:>9.1}° {:>9.1}°",
-            i,
+            i + 1,
             s.curves,
             if p.closed { "yes" } else { "no" },
             s.length,

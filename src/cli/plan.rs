@@ -5,7 +5,7 @@ use super::exit::Classified;
 use super::Ctx;
 use anyhow::Context as _;
 use std::path::PathBuf;
-use wireart::bend::{plan, PlanError, PlanOptions};
+use wireart::bend::{plan, BendPlan, PlanError, PlanOptions};
 use wireart::machine::profile::Profile;
 use wireart::paths::PathSet;
 
@@ -60,6 +60,9 @@ pub struct Args {
     /// The plan file to write.
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
+    /// Print the summary as JSON on stdout (warnings included; they still go to stderr).
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub stage: PlanStageArgs,
 }
@@ -82,41 +85,80 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         Err(e) => return Err(e).classified().with_context(|| source),
     };
     bend_plan.write(&args.output, ctx.force).classified()?;
+    let pitch = args
+        .stage
+        .pitch
+        .unwrap_or_else(|| PlanOptions::default_pitch(&limits));
     if !ctx.quiet {
-        let pitch = args
-            .stage
-            .pitch
-            .unwrap_or_else(|| PlanOptions::default_pitch(&limits));
-        println!(
-            "{}: {} wire(s) for profile {} (size {} mm, pitch {:.2} mm, tolerance {} mm)",
-            args.output.display(),
-            bend_plan.wires.len(),
-            profile.name(),
-            args.size,
-            pitch,
-            args.stage.tolerance
-        );
-        println!(
-            "{:>5} {:>6} {:>14} {:>10} {:>13} {:>8}",
-            "wire", "bends", "developed mm", "cut mm", "deviation mm", "joints"
-        );
-        for (i, w) in bend_plan.wires.iter().enumerate() {
-            let bends = w.bend_count();
-            println!(
-                "{:>5} {:>6} {:>14.1} {:>10.1} {:>13.3} {:>8}",
-                i + 1,
-                bends,
-                w.developed_length_mm,
-                w.cut_length_mm,
-                w.deviation_mm,
-                w.joints.len()
-            );
-        }
         for (i, w) in bend_plan.wires.iter().enumerate() {
             for m in &w.warnings {
-                println!("warning: wire {}: {m}", i + 1);
+                eprintln!("wireart: warning: wire {}: {m}", i + 1);
             }
         }
     }
+    if args.json {
+        let summary = json_summary(&args, &bend_plan, profile.name(), pitch);
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else if !ctx.quiet {
+        print_table(&args, &bend_plan, profile.name(), pitch);
+    }
     Ok(())
+}
+
+/// `--json`: the run's settings and one row per wire (1-based, as everywhere).
+fn json_summary(args: &Args, plan: &BendPlan, profile: &str, pitch: f64) -> serde_json::Value {
+    let wires: Vec<_> = plan
+        .wires
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            serde_json::json!({
+                "wire": i + 1,
+                "bends": w.bend_count(),
+                "developed_mm": w.developed_length_mm,
+                "cut_mm": w.cut_length_mm,
+                "deviation_mm": w.deviation_mm,
+                "joints": w.joints.len(),
+                "warnings": w.warnings,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "output": args.output.display().to_string(),
+        "profile": profile,
+        "size_mm": args.size,
+        "pitch_mm": pitch,
+        "tolerance_mm": args.stage.tolerance,
+        "count": plan.wires.len(),
+        "bends": plan.bend_count(),
+        "wires": wires,
+    })
+}
+
+/// The summary line and one table row per wire.
+fn print_table(args: &Args, plan: &BendPlan, profile: &str, pitch: f64) {
+    println!(
+        "{}: {} wire(s) for profile {} (size {} mm, pitch {:.2} mm, tolerance {} mm)",
+        args.output.display(),
+        plan.wires.len(),
+        profile,
+        args.size,
+        pitch,
+        args.stage.tolerance
+    );
+    println!(
+        "{:>5} {:>6} {:>14} {:>10} {:>13} {:>8}",
+        "wire", "bends", "developed mm", "cut mm", "deviation mm", "joints"
+    );
+    for (i, w) in plan.wires.iter().enumerate() {
+        println!(
+            "{:>5} {:>6} {:>14.1} {:>10.1} {:>13.3} {:>8}",
+            i + 1,
+            w.bend_count(),
+            w.developed_length_mm,
+            w.cut_length_mm,
+            w.deviation_mm,
+            w.joints.len()
+        );
+    }
 }

@@ -12,7 +12,6 @@
 use super::exit::{Classified, Exit, WithExit};
 use super::Ctx;
 use anyhow::Context;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -250,8 +249,7 @@ fn serve_sessions(
 
 /// The device's path on stdout, for scripts; the rest on stderr.
 fn announce(path: &Path, args: &ServeArgs, profile: &Profile, ctx: Ctx) {
-    println!("{}", path.display());
-    let _ = std::io::stdout().flush();
+    super::pipe::print_line(&path.display().to_string());
     if !ctx.quiet {
         eprintln!(
             "simulated {} bender ({}, {} baud) on {}{}",

@@ -71,6 +71,9 @@ pub struct Args {
     /// Write every line sent (`>`) and received (`<`) to this file.
     #[arg(long)]
     log: Option<PathBuf>,
+    /// Print the summary (of the stream, or of --dry-run) as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Run `wireart stream`.
@@ -96,7 +99,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     }
     let baud = args.baud.unwrap_or(profile.serial.baud);
     if args.dry_run {
-        return dry_run(&job, &profile, baud, args.allow_collisions, ctx);
+        return dry_run(&job, &profile, baud, &args, ctx);
     }
     let port_name = args
         .port
@@ -131,22 +134,45 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     match result {
         Ok(sum) => {
             op.journal.complete().classified()?;
-            if !ctx.quiet {
-                eprintln!(
-                    "streamed {} lines ({} sent, {} syncs, {} resends, {} probes) in {:.1} s; journal {} (complete)",
-                    sum.done,
-                    sum.lines_sent,
-                    sum.syncs,
-                    sum.resends,
-                    sum.probes,
-                    sum.elapsed.as_secs_f64(),
-                    job.journal_path.display()
-                );
-            }
-            Ok(())
+            print_streamed(&sum, &job, &args, ctx)
         }
         Err(e) => Err(stopped(e, &job, &port_name, &args)),
     }
+}
+
+/// The summary of a finished stream: JSON on stdout with `--json`, else a line on stderr.
+fn print_streamed(
+    sum: &host::Summary,
+    job: &StreamJob,
+    args: &Args,
+    ctx: Ctx,
+) -> anyhow::Result<()> {
+    if args.json {
+        let summary = serde_json::json!({
+            "dry_run": false,
+            "done": sum.done,
+            "lines_sent": sum.lines_sent,
+            "syncs": sum.syncs,
+            "resends": sum.resends,
+            "probes": sum.probes,
+            "seconds": sum.elapsed.as_secs_f64(),
+            "journal": job.journal_path.display().to_string(),
+            "complete": true,
+        });
+        super::pipe::print_line(&serde_json::to_string_pretty(&summary)?);
+    } else if !ctx.quiet {
+        eprintln!(
+            "streamed {} lines ({} sent, {} syncs, {} resends, {} probes) in {:.1} s; journal {} (complete)",
+            sum.done,
+            sum.lines_sent,
+            sum.syncs,
+            sum.resends,
+            sum.probes,
+            sum.elapsed.as_secs_f64(),
+            job.journal_path.display()
+        );
+    }
+    Ok(())
 }
 
 /// `--resume-at WIRE:LINE`.
@@ -206,32 +232,57 @@ fn dry_run(
     job: &StreamJob,
     profile: &Profile,
     baud: u32,
-    allow_collisions: bool,
+    args: &Args,
     ctx: Ctx,
 ) -> anyhow::Result<()> {
     let mut body = 0;
+    let mut rows = Vec::new();
     job.dry_run(profile, |r| {
         body += r.body_collisions;
-        println!(
-            "{}: {} bends, developed {:.2} mm, {} violations, {} collisions (offline simulation)",
-            r.path.display(),
-            r.bends,
-            r.developed_length_mm,
-            r.violations,
-            r.collisions
-        )
+        rows.push(serde_json::json!({
+            "program": r.path.display().to_string(),
+            "bends": r.bends,
+            "developed_mm": (r.developed_length_mm * 1e4).round() / 1e4,
+            "violations": r.violations,
+            "collisions": r.collisions,
+        }));
+        if !args.json {
+            super::pipe::print_line(&format!(
+                "{}: {} bends, developed {:.2} mm, {} violations, {} collisions (offline simulation)",
+                r.path.display(),
+                r.bends,
+                r.developed_length_mm,
+                r.violations,
+                r.collisions
+            ));
+        }
     })
     .classified()?;
-    println!(
-        "dry run: {} program(s), {} lines ({} to send), {} bend steps; protocol {} at {baud} baud; journal {}",
-        job.programs.len(),
-        job.items.len(),
-        job.to_send(),
-        job.steps(),
-        job.protocol,
-        job.journal_path.display()
-    );
-    if body > 0 && !allow_collisions {
+    if args.json {
+        let summary = serde_json::json!({
+            "dry_run": true,
+            "programs": rows,
+            "lines": job.items.len(),
+            "to_send": job.to_send(),
+            "bend_steps": job.steps(),
+            "protocol": job.protocol.to_string(),
+            "baud": baud,
+            "journal": job.journal_path.display().to_string(),
+            "body_collisions": body,
+        });
+        super::pipe::print_line(&serde_json::to_string_pretty(&summary)?);
+    } else {
+        super::pipe::print_line(&format!(
+            "dry run: {} program(s), {} lines ({} to send), {} bend steps; protocol {} at {baud} baud; journal {}",
+            job.programs.len(),
+            job.items.len(),
+            job.to_send(),
+            job.steps(),
+            job.protocol,
+            job.journal_path.display()
+        ));
+    }
+    if body > 0 && !args.allow_collisions {
         return Err(anyhow::anyhow!(
             "{body} bend(s) swing the formed wire into the machine body: re-plan (cuts on), or \
              pass --allow-collisions for programs that pause before each such bend"
@@ -452,8 +503,8 @@ impl Operator for CliOperator {
         self.done += 1;
         self.bar.set_position(self.done);
         let step = item
-            .step
-            .map(|s| format!(", bend step {s}/{}", item.steps))
+            .stage_label()
+            .map(|l| format!(", {l}"))
             .unwrap_or_default();
         self.place = format!("wire {} of {}{step}", item.wire.0, item.wire.1);
         self.show();

@@ -48,6 +48,9 @@ pub struct Item {
     pub step: Option<usize>,
     /// Number of steps in this program.
     pub steps: usize,
+    /// Where the line's step stands as the program's own comments number it ("bend 2 of 4",
+    /// or "step 5 of 5" for the last feed), so the host and the program agree.
+    pub stage: Option<Arc<str>>,
     /// 1-based wire number and the job's wire count.
     pub wire: (usize, usize),
     /// True for `M0`/`M1`.
@@ -60,12 +63,21 @@ pub struct Item {
 }
 
 impl Item {
+    /// "bend 2 of 4" as the program numbers it, or "step 5 of 5"; `None` outside the steps.
+    pub fn stage_label(&self) -> Option<String> {
+        match (&self.stage, self.step) {
+            (Some(stage), _) => Some(stage.to_string()),
+            (None, Some(s)) => Some(format!("step {s} of {}", self.steps)),
+            (None, None) => None,
+        }
+    }
+
     /// "`wire-01.gcode` line 12 `G1 Z45` (wire 1 of 3, bend 4 of 12)".
     pub fn describe(&self) -> String {
-        let step = match self.step {
-            Some(s) => format!(", bend {s} of {}", self.steps),
-            None => String::new(),
-        };
+        let step = self
+            .stage_label()
+            .map(|l| format!(", {l}"))
+            .unwrap_or_default();
         format!(
             "{} line {} `{}` (wire {} of {}{step})",
             self.prog_name,
@@ -87,6 +99,7 @@ pub fn job_items(
     for (p, (name, prog)) in programs.iter().enumerate() {
         let name: Arc<str> = Arc::from(name.as_str());
         let steps = prog.lines.iter().filter_map(|l| l.step).max().unwrap_or(0);
+        let stages = stage_labels(prog);
         for (i, l) in prog.lines.iter().enumerate() {
             let cmd = wire_text(&l.text, protocol);
             let where_ = || format!("{name} line {}", i + 1);
@@ -146,11 +159,47 @@ pub fn job_items(
                 cmd,
                 step: l.step,
                 steps,
+                stage: l.step.and_then(|s| stages.get(&s).cloned()),
                 wire: (p + 1, count),
             });
         }
     }
     Ok(items)
+}
+
+/// Each step's label from the program's mark comments (`bend 3 of 12: ...`, `step 13 of 13:
+/// ...`, as `machine::emit` writes them): the numbering a person reads in the program.
+fn stage_labels(prog: &Program) -> std::collections::HashMap<usize, Arc<str>> {
+    let mut out = std::collections::HashMap::new();
+    for l in &prog.lines {
+        let Some(step) = l.step else { continue };
+        if out.contains_key(&step) {
+            continue;
+        }
+        if let Some(label) = mark_label(&l.text) {
+            out.insert(step, Arc::from(label.as_str()));
+        }
+    }
+    out
+}
+
+/// "bend N of M" or "step N of M" where a comment line starts with it, else `None`.
+fn mark_label(text: &str) -> Option<String> {
+    let body = text
+        .trim()
+        .trim_start_matches([';', '(', ' '])
+        .trim_end_matches(')');
+    let mut words = body.split_whitespace();
+    let kind = words.next()?;
+    if kind != "bend" && kind != "step" {
+        return None;
+    }
+    let n: usize = words.next()?.parse().ok()?;
+    if words.next()? != "of" {
+        return None;
+    }
+    let m: usize = words.next()?.trim_end_matches(':').parse().ok()?;
+    Some(format!("{kind} {n} of {m}"))
 }
 
 /// True when a command line moves an axis: a `G0`-`G3` word, or axis words with no other `G`
@@ -692,5 +741,53 @@ impl Streamer<'_, '_> {
             None => unreachable!("idle"),
             Some(true) => Ok(order.get(*pos).copied()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bend::plan::{Step, WirePlan};
+    use crate::machine::{dialect::emit, Profile};
+
+    #[test]
+    fn items_number_bends_as_the_program_does() {
+        // Three bends and a last feed: four steps, "bend 2 of 3", never "bend 2 of 4".
+        let steps = [(30.0, 0.0, 90.0), (20.0, 90.0, -45.0), (10.0, 0.0, 30.0)]
+            .iter()
+            .map(|&(feed_mm, rotate_deg, bend_deg)| Step {
+                feed_mm,
+                rotate_deg,
+                bend_deg,
+                commanded_bend_deg: bend_deg,
+            })
+            .chain(std::iter::once(Step {
+                feed_mm: 25.0,
+                rotate_deg: 0.0,
+                bend_deg: 0.0,
+                commanded_bend_deg: 0.0,
+            }))
+            .collect();
+        let profile = Profile::load("grbl").expect("bundled grbl");
+        let prog = emit(&WirePlan::with_steps(steps), 1, 1, &profile).expect("emit");
+        let items = job_items(&[("w.gcode".into(), prog)], Protocol::Grbl).expect("items");
+        let label = |step: usize| {
+            items
+                .iter()
+                .find(|i| i.step == Some(step))
+                .and_then(Item::stage_label)
+        };
+        assert_eq!(label(2).as_deref(), Some("bend 2 of 3"));
+        assert_eq!(label(3).as_deref(), Some("bend 3 of 3"));
+        assert_eq!(label(4).as_deref(), Some("step 4 of 4"));
+        let moved = items
+            .iter()
+            .find(|i| i.step == Some(2) && i.motion)
+            .expect("a move");
+        assert!(
+            moved.describe().contains("(wire 1 of 1, bend 2 of 3)"),
+            "{}",
+            moved.describe()
+        );
     }
 }

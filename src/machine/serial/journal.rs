@@ -384,6 +384,7 @@ mod tests {
                 cmd: cmd.to_string(),
                 step: *step,
                 steps: 2,
+                stage: None,
                 wire: (1, 1),
                 pause: super::super::is_pause(cmd),
                 motion: super::super::host::is_motion(cmd),
