@@ -363,7 +363,14 @@ fn an_error_reply_stops_at_that_line() {
                     "{protocol}: error names line {}: {at} / {reply}",
                     items[bad].line
                 );
-                assert!(at.contains("bend"), "{protocol}: names the bend step: {at}");
+                // Named as the program's comments number it; a program without them (ack)
+                // gets its step number, never a bend count it cannot know.
+                let s = items[bad].step.expect("a step's line");
+                let want = match protocol {
+                    Protocol::Ack => format!("step {s} of 8"),
+                    _ => format!("bend {s} of 8"),
+                };
+                assert!(at.contains(&want), "{protocol}: names {want}: {at}");
             }
             other => panic!("{protocol}: expected a machine error, got {other:?}"),
         }
