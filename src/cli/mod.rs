@@ -27,6 +27,7 @@ mod sheet;
 mod signals;
 mod simulate;
 mod stream;
+mod threads;
 mod tubes;
 mod version;
 
@@ -100,6 +101,19 @@ pub fn guard_same(a: &std::path::Path, b: &std::path::Path) -> bool {
     wireart::output::guard::resolve(a) == wireart::output::guard::resolve(b)
 }
 
+impl Command {
+    /// The `--threads` of a command that does heavy work.
+    fn threads(&self) -> Option<usize> {
+        match self {
+            Command::Generate(a) => a.threads.threads,
+            Command::Plan(a) => a.threads.threads,
+            Command::Eval(a) => a.threads.threads,
+            Command::Make(a) => a.threads.threads,
+            _ => None,
+        }
+    }
+}
+
 /// Does this command serve the simulated device (`simulate --serve`), which handles its own
 /// interrupts?
 fn serves(command: &Command) -> bool {
@@ -117,6 +131,7 @@ pub fn main() -> ExitCode {
         pipe::end_on_closed_pipe();
         signals::install();
     }
+    threads::init(cli.command.threads());
     let result = match cli.command {
         Command::Info(a) => info::run(a, ctx),
         Command::Generate(a) => generate::run(a, ctx),

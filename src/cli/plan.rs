@@ -65,6 +65,8 @@ pub struct Args {
     pub json: bool,
     #[command(flatten)]
     pub stage: PlanStageArgs,
+    #[command(flatten)]
+    pub threads: super::threads::ThreadsArg,
 }
 
 /// Run `wireart plan`.
