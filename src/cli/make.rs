@@ -36,9 +36,8 @@ pub struct Args {
     /// Machine profile: a bundled name (`wireart profiles`) or a .toml file.
     #[arg(long, default_value = "grbl")]
     pub profile: String,
-    /// The model's largest bounding-box side becomes this many mm.
-    #[arg(long, value_name = "MM", default_value_t = 150.0)]
-    pub size: f64,
+    #[command(flatten)]
+    pub size: super::size::SizeArgs,
     /// Output directory (refused when it exists, unless --force).
     #[arg(short, long, value_name = "DIR", default_value = "wireart-out")]
     pub output: PathBuf,
@@ -85,7 +84,7 @@ fn options(args: &Args, profile: Profile, model_name: &str) -> anyhow::Result<Ki
         profile,
         paths: args.paths.options(),
         max_length: args.paths.max_length()?,
-        plan: args.plan.options(args.size),
+        plan: args.plan.options(&args.size),
         eval: Default::default(),
     })
 }
@@ -100,7 +99,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     // Everything that can be checked before the long stages is checked first.
     let profile = Profile::load(&args.profile).classified()?;
     args.plan
-        .options(args.size)
+        .options(&args.size)
         .validate(&profile.limits())
         .classified()?;
     let out = OutputDir::create(&args.output, ctx.force).classified()?;

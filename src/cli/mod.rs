@@ -26,6 +26,7 @@ mod serve;
 mod sheet;
 mod signals;
 mod simulate;
+mod size;
 mod stream;
 mod threads;
 mod tubes;

@@ -81,10 +81,9 @@ pub struct Args {
     /// Output paths: `.obj` (one polyline per wire) or `.json`.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Size of the model's largest bounding-box side in mm (the scale `plan` uses), for
-    /// `--max-length ...mm`.
-    #[arg(long, value_name = "MM", default_value_t = 150.0)]
-    pub size: f64,
+    /// The scale `plan` will use (`--size` or `--scale`), for `--max-length ...mm`.
+    #[command(flatten)]
+    pub size: super::size::SizeArgs,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -102,12 +101,19 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         ))
         .exit_code(Exit::Usage);
     }
-    if !(args.size.is_finite() && args.size > 0.0) {
+    if !(args.size.size.is_finite() && args.size.size > 0.0) {
         return Err(anyhow::anyhow!("--size must be a positive number of mm"))
             .exit_code(Exit::Usage);
     }
+    if args.size.scale.is_some_and(|s| !(s.is_finite() && s > 0.0)) {
+        return Err(anyhow::anyhow!(
+            "--scale must be a positive number of mm per model unit"
+        ))
+        .exit_code(Exit::Usage);
+    }
     let net = WireNetwork::read(&args.network).classified()?;
-    let opts = args.stage.options_for(&net, args.size)?;
+    let side = net.bbox().map_or(0.0, |b| b.max_side());
+    let opts = args.stage.options_for(&net, args.size.size_for(side))?;
     let t0 = std::time::Instant::now();
     let ps = paths::decompose(&net, &opts)
         .classified()

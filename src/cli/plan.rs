@@ -2,10 +2,12 @@
 //! turn paths into a bend plan for a machine profile and print a per-wire summary.
 
 use super::exit::Classified;
+use super::size::SizeArgs;
 use super::Ctx;
 use anyhow::Context as _;
 use std::path::PathBuf;
 use wireart::bend::{plan, BendPlan, PlanError, PlanOptions};
+use wireart::geom::Aabb;
 use wireart::machine::profile::Profile;
 use wireart::paths::PathSet;
 
@@ -32,17 +34,16 @@ pub struct PlanStageArgs {
 }
 
 impl PlanStageArgs {
-    /// The stage options, with the model's largest side scaled to `size_mm`.
-    pub fn options(&self, size_mm: f64) -> PlanOptions {
-        PlanOptions {
-            size_mm,
+    /// The stage options, with the model scaled as `size` says.
+    pub fn options(&self, size: &SizeArgs) -> PlanOptions {
+        size.apply(PlanOptions {
             pitch_mm: self.pitch,
             tolerance_mm: self.tolerance,
             allow_violations: self.allow_violations,
             cuts: !self.no_cuts,
             allow_collisions: self.allow_collisions,
             ..PlanOptions::default()
-        }
+        })
     }
 }
 
@@ -54,9 +55,8 @@ pub struct Args {
     /// Machine profile: a bundled name (`wireart profiles`) or a .toml file.
     #[arg(long, short = 'p', value_name = "NAME|FILE")]
     pub profile: String,
-    /// Scale the model so its largest bounding-box side is this many mm.
-    #[arg(long, value_name = "MM", default_value_t = 150.0)]
-    pub size: f64,
+    #[command(flatten)]
+    pub size: SizeArgs,
     /// The plan file to write.
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
@@ -78,7 +78,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     let profile = Profile::load(&args.profile).classified()?;
     let limits = profile.limits();
     let paths = PathSet::read(&args.paths).classified()?;
-    let opts = args.stage.options(args.size);
+    let opts = args.stage.options(&args.size);
     let source = args.paths.display().to_string();
     let bend_plan = match plan(&paths, &opts, &limits) {
         Ok(p) => p,
@@ -98,17 +98,25 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             }
         }
     }
+    let side = Aabb::from_points(paths.paths.iter().flat_map(|p| p.points.iter()))
+        .map_or(0.0, |b| b.max_side());
     if args.json {
-        let summary = json_summary(&args, &bend_plan, profile.name(), pitch);
+        let summary = json_summary(&args, &bend_plan, profile.name(), pitch, side);
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else if !ctx.quiet {
-        print_table(&args, &bend_plan, profile.name(), pitch);
+        print_table(&args, &bend_plan, profile.name(), pitch, side);
     }
     Ok(())
 }
 
 /// `--json`: the run's settings and one row per wire (1-based, as everywhere).
-fn json_summary(args: &Args, plan: &BendPlan, profile: &str, pitch: f64) -> serde_json::Value {
+fn json_summary(
+    args: &Args,
+    plan: &BendPlan,
+    profile: &str,
+    pitch: f64,
+    side: f64,
+) -> serde_json::Value {
     let wires: Vec<_> = plan
         .wires
         .iter()
@@ -128,7 +136,8 @@ fn json_summary(args: &Args, plan: &BendPlan, profile: &str, pitch: f64) -> serd
     serde_json::json!({
         "output": args.output.display().to_string(),
         "profile": profile,
-        "size_mm": args.size,
+        "size_mm": args.size.size_for(side),
+        "mm_per_unit": plan.wires.first().map(|w| w.mm_per_unit),
         "pitch_mm": pitch,
         "tolerance_mm": args.stage.tolerance,
         "count": plan.wires.len(),
@@ -138,13 +147,13 @@ fn json_summary(args: &Args, plan: &BendPlan, profile: &str, pitch: f64) -> serd
 }
 
 /// The summary line and one table row per wire.
-fn print_table(args: &Args, plan: &BendPlan, profile: &str, pitch: f64) {
+fn print_table(args: &Args, plan: &BendPlan, profile: &str, pitch: f64, side: f64) {
     println!(
-        "{}: {} wire(s) for profile {} (size {} mm, pitch {:.2} mm, tolerance {} mm)",
+        "{}: {} wire(s) for profile {} ({}, pitch {:.2} mm, tolerance {} mm)",
         args.output.display(),
         plan.wires.len(),
         profile,
-        args.size,
+        args.size.describe(side),
         pitch,
         args.stage.tolerance
     );

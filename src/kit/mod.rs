@@ -187,6 +187,12 @@ impl Timer {
     }
 }
 
+/// The network's largest bounding-box side, model units (0 when empty); the paths cover every
+/// curve, so it is the plan's too.
+fn network_side(network: &WireNetwork) -> f64 {
+    network.bbox().map_or(0.0, |b| b.max_side())
+}
+
 /// Run every stage on `mesh`: the kit in memory, or the first stage that failed.
 pub fn make(mesh: &Mesh, opts: &KitOptions, progress: &dyn Progress) -> Result<Kit, KitError> {
     let mut timer = Timer::new();
@@ -195,7 +201,7 @@ pub fn make(mesh: &Mesh, opts: &KitOptions, progress: &dyn Progress) -> Result<K
     let path_opts = PathOptions {
         max_length: opts
             .max_length
-            .map(|l| l.to_units(&network, opts.plan.size_mm)),
+            .map(|l| l.to_units(&network, opts.plan.size_for(network_side(&network)))),
         ..opts.paths.clone()
     };
     let paths = paths::decompose(&network, &path_opts)?;

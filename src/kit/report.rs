@@ -177,7 +177,9 @@ impl KitReport {
             model: opts.model_name.clone(),
             method: opts.method.name().to_string(),
             profile: opts.profile.name().to_string(),
-            size_mm: opts.plan.size_mm,
+            size_mm: opts
+                .plan
+                .size_for(network.bbox().map_or(0.0, |b| b.max_side())),
             mesh: MeshCounts {
                 vertices: mesh.vertices.len(),
                 triangles: mesh.triangles.len(),

@@ -7,6 +7,7 @@ pub mod program;
 pub mod serial;
 pub mod sim;
 pub mod spatial;
+pub mod units;
 
 pub use dialect::{emit, parse, EmitError, MachineOp, ParseError, Parser};
 pub use profile::{Profile, ProfileError};

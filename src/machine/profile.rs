@@ -444,6 +444,33 @@ fn axis_letter(key: &str, s: &str, firmware: Firmware) -> Result<char, (String, 
     }
 }
 
+impl DialectSection {
+    /// Every line and template the dialect sends, with its key: header, park, pause, footer,
+    /// then the feed, rotate, bend and pin-return templates that are set.
+    pub fn lines(&self) -> impl Iterator<Item = (&'static str, &str)> {
+        let lists = [
+            ("dialect.header", &self.header),
+            ("dialect.park", &self.park),
+            ("dialect.pause", &self.pause),
+            ("dialect.footer", &self.footer),
+        ];
+        let templates = [
+            ("dialect.feed", &self.feed),
+            ("dialect.rotate", &self.rotate),
+            ("dialect.bend", &self.bend),
+            ("dialect.pin_return", &self.pin_return),
+        ];
+        lists
+            .into_iter()
+            .flat_map(|(k, ls)| ls.iter().map(move |l| (k, l.as_str())))
+            .chain(
+                templates
+                    .into_iter()
+                    .filter_map(|(k, t)| t.as_deref().map(|t| (k, t))),
+            )
+    }
+}
+
 impl Firmware {
     /// The name as written in a profile.
     pub fn name(self) -> &'static str {
@@ -464,11 +491,13 @@ impl Profile {
                 .span()
                 .map(|sp| text[..sp.start.min(text.len())].matches('\n').count() + 1);
             let what = e.message().trim().replace('\n', " ");
+            let plain = line.and_then(|l| super::units::explain_type_error(text, l, &what));
             ProfileError::Parse {
                 origin: source.to_string(),
-                message: match line {
-                    Some(l) => format!("line {l}: {what}"),
-                    None => what,
+                message: match (plain, line) {
+                    (Some(m), _) => m,
+                    (None, Some(l)) => format!("line {l}: {what}"),
+                    (None, None) => what,
                 },
             }
         })?;
@@ -581,7 +610,8 @@ impl Profile {
         self.check_bending()?;
         self.check_axes()?;
         self.check_dialect()?;
-        self.check_serial()
+        self.check_serial()?;
+        super::units::check_inches(self.dialect.lines(), self.wire.diameter_mm)
     }
 
     /// The format version and `[machine]`: the name.

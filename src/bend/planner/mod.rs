@@ -32,6 +32,9 @@ mod piece;
 pub struct PlanOptions {
     /// The largest bounding-box side of all paths becomes this many mm (default 150).
     pub size_mm: f64,
+    /// Millimetres per model unit (`--scale`); when set it replaces `size_mm`, which becomes
+    /// this times the paths' largest side (`--scale 1`: the model's units are mm).
+    pub scale: Option<f64>,
     /// Corner spacing along smooth curves, mm; `None`: [`PlanOptions::default_pitch`].
     pub pitch_mm: Option<f64>,
     /// Largest allowed distance between the bent wire and the target, mm (default 0.5).
@@ -56,6 +59,7 @@ impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
             size_mm: 150.0,
+            scale: None,
             pitch_mm: None,
             tolerance_mm: 0.5,
             sharp_deg: 20.0,
@@ -137,6 +141,12 @@ pub fn plan(
     opts: &PlanOptions,
     limits: &MachineLimits,
 ) -> Result<BendPlan, PlanError> {
+    // `--scale` gives the size once the paths' extent is known; the options are checked then.
+    let sized = match opts.scale {
+        Some(_) => opts.sized(paths_side(paths)?)?,
+        None => opts.clone(),
+    };
+    let opts = &sized;
     opts.validate(limits)?;
     if paths.paths.is_empty() {
         return Err(PlanError::Empty);
@@ -242,18 +252,24 @@ fn check_paths(paths: &PathSet) -> Result<(), PlanError> {
     Ok(())
 }
 
-/// Scale: the largest bounding-box side of all paths becomes size_mm; returns mm per unit.
-fn scale(paths: &PathSet, opts: &PlanOptions) -> Result<f64, PlanError> {
+/// The largest bounding-box side of all paths, model units.
+fn paths_side(paths: &PathSet) -> Result<f64, PlanError> {
     let bbox = Aabb::from_points(paths.paths.iter().flat_map(|p| p.points.iter()))
         .ok_or(PlanError::Empty)?;
-    let side = bbox.max_side();
+    Ok(bbox.max_side())
+}
+
+/// Scale: `--scale` as given, or the largest bounding-box side of all paths becomes size_mm;
+/// returns mm per unit.
+fn scale(paths: &PathSet, opts: &PlanOptions) -> Result<f64, PlanError> {
+    let side = paths_side(paths)?;
     if side <= 0.0 {
         return Err(PlanError::BadPath {
             path: 1,
             msg: "all points coincide; there is nothing to scale".into(),
         });
     }
-    Ok(opts.size_mm / side)
+    Ok(opts.scale.unwrap_or(opts.size_mm / side))
 }
 
 /// How often each node is visited by all paths (a closed path's start counts twice).
@@ -306,6 +322,41 @@ impl PlanOptions {
     /// stages before planning (`make`) calls it first.
     pub fn validate(&self, limits: &MachineLimits) -> Result<(), PlanError> {
         check_options(self, limits)
+    }
+
+    /// The model's size in mm for a model whose largest side is `side` units: `size_mm`, or
+    /// `scale × side` with `--scale`.
+    pub fn size_for(&self, side: f64) -> f64 {
+        self.scale.map_or(self.size_mm, |s| s * side)
+    }
+
+    /// These options with `size_mm` resolved for a model of largest side `side` units; a
+    /// `--scale` that is not a positive number, or that makes the model smaller than
+    /// [`MIN_SIZE_MM`] or larger than [`MAX_SIZE_MM`], is refused naming `--scale`.
+    pub fn sized(&self, side: f64) -> Result<PlanOptions, PlanError> {
+        let Some(s) = self.scale else {
+            return Ok(self.clone());
+        };
+        let size = s * side;
+        let bad = |msg: String| PlanError::BadOption {
+            name: "--scale",
+            value: s,
+            msg,
+        };
+        if !(s.is_finite() && s > 0.0) {
+            return Err(bad("must be a positive number of mm per model unit".into()));
+        }
+        if !(MIN_SIZE_MM..=MAX_SIZE_MM).contains(&size) && side > 0.0 {
+            return Err(bad(format!(
+                "makes the model's largest side {} mm; it must be between {MIN_SIZE_MM} and \
+                 {MAX_SIZE_MM} mm (use --size, or another --scale)",
+                crate::geom::compact(size)
+            )));
+        }
+        Ok(PlanOptions {
+            size_mm: if side > 0.0 { size } else { self.size_mm },
+            ..self.clone()
+        })
     }
 }
 
