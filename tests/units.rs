@@ -140,7 +140,7 @@ fn scale_and_size_exclude_each_other_and_scale_is_checked() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--scale") && err.contains("--size"), "{err}");
     for bad in ["0", "-1", "1000"] {
-        let (code, err) = plan(t.path(), "grbl", &["--scale", bad]);
+        let (code, err) = plan(t.path(), "grbl", &[&format!("--scale={bad}")]);
         assert_eq!(code, Some(2), "--scale {bad}: {err}");
         assert!(err.contains("--scale"), "{err}");
     }
