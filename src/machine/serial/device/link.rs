@@ -2,6 +2,12 @@
 //! firmware one byte time after the one before), the firmware's receive buffer (bytes that do
 //! not fit are lost, as on the AVR and in Marlin's ring), and replies in flight to the host.
 //!
+//! The firmware reads the receive ring byte by byte into its line buffer whenever it reads
+//! (GRBL's `protocol_main_loop`, Marlin's `get_serial_commands`), not only once a whole line has
+//! arrived: so a line longer than the ring does not block it. The line buffer keeps at most
+//! [`LINE_CAP`] bytes; the rest of an overlong line is dropped and the line marked overflowed
+//! (GRBL then answers `error:11`; Marlin keeps its first `MAX_CMD_SIZE - 1` characters).
+//!
 //! With `reply_on_input`, a reply is written only after a byte from the host arrived after it
 //! was made: a GRBL simulator build flushes its output only when it reads more input, and a host
 //! that waits in silence for an `ok` waits forever.
@@ -21,12 +27,28 @@ struct Out {
     last: bool,
 }
 
+/// Bytes of a line the firmware's line buffer keeps here, past both firmwares' limits
+/// (GRBL 80 after dropping blanks and comments, Marlin 96).
+pub const LINE_CAP: usize = 1024;
+
+/// A line as the firmware's reader took it from the receive ring.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Line {
+    /// The line (without `\n`, a final `\r` removed), at most [`LINE_CAP`] bytes.
+    pub text: String,
+    /// True when the line was longer than [`LINE_CAP`] and its rest was dropped.
+    pub overflowed: bool,
+}
+
 /// Bytes both ways and the receive buffer.
 pub(super) struct Link {
     incoming: VecDeque<(Instant, u8)>,
     in_free: Instant,
     rx: VecDeque<u8>,
     rx_cap: usize,
+    /// The line being read out of the ring, and whether it overflowed.
+    line: Vec<u8>,
+    overflowed: bool,
     out: VecDeque<Out>,
     out_free: Instant,
     byte_time: Duration,
@@ -48,6 +70,8 @@ impl Link {
             in_free: now,
             rx: VecDeque::new(),
             rx_cap,
+            line: Vec::new(),
+            overflowed: false,
             out: VecDeque::new(),
             out_free: now,
             byte_time,
@@ -68,6 +92,11 @@ impl Link {
 
     /// Put a byte into the receive buffer; false when it was lost (buffer full).
     pub fn store(&mut self, b: u8) -> bool {
+        if self.rx.len() >= self.rx_cap && !self.has_line() {
+            // The ring is full of one unfinished line: the firmware's reader, which takes bytes
+            // as they come, has moved them into its line buffer meanwhile.
+            self.pull_partial();
+        }
         if self.rx.len() < self.rx_cap {
             self.rx.push_back(b);
             true
@@ -86,20 +115,45 @@ impl Link {
         self.rx.contains(&b'\n')
     }
 
-    /// Empty the receive buffer (a reset, Marlin's flush before a resend request).
+    /// Empty the receive buffer and the line being read (a reset, Marlin's flush before a
+    /// resend request).
     pub fn clear_rx(&mut self) {
         self.rx.clear();
+        self.line.clear();
+        self.overflowed = false;
     }
 
-    /// Take one line (up to `\n`, `\r` removed) out of the receive buffer.
-    pub fn take_line(&mut self) -> Option<String> {
-        let pos = self.rx.iter().position(|&b| b == b'\n')?;
-        let bytes: Vec<u8> = self.rx.drain(..=pos).collect();
-        Some(
-            String::from_utf8_lossy(&bytes[..bytes.len() - 1])
-                .trim_end_matches('\r')
-                .to_string(),
-        )
+    /// Move the ring's bytes (none of them a `\n`) into the line buffer, past [`LINE_CAP`]
+    /// dropped and the line marked overflowed.
+    fn pull_partial(&mut self) {
+        while let Some(b) = self.rx.pop_front() {
+            if self.line.len() < LINE_CAP {
+                self.line.push(b);
+            } else {
+                self.overflowed = true;
+            }
+        }
+    }
+
+    /// Read the receive ring into the line buffer up to the end of a line, and take that line;
+    /// `None` (the bytes read so far kept) when no `\n` has come yet.
+    pub fn take_line(&mut self) -> Option<Line> {
+        while let Some(b) = self.rx.pop_front() {
+            if b == b'\n' {
+                let bytes = std::mem::take(&mut self.line);
+                let text = String::from_utf8_lossy(&bytes)
+                    .trim_end_matches('\r')
+                    .to_string();
+                let overflowed = std::mem::take(&mut self.overflowed);
+                return Some(Line { text, overflowed });
+            }
+            if self.line.len() < LINE_CAP {
+                self.line.push(b);
+            } else {
+                self.overflowed = true;
+            }
+        }
+        None
     }
 
     /// Queue a reply line, paced by the byte time.

@@ -84,6 +84,15 @@ fn is_m112(line: &str) -> bool {
     t.starts_with("M112") && !t[4..].starts_with(|c: char| c.is_ascii_digit())
 }
 
+/// What `process_stream_char` keeps of a line in the line buffer: nothing from a `;` on (an
+/// end-of-line comment), and at most `MAX_CMD_SIZE - 1` characters: the rest of an overlong
+/// line is skipped and the line goes on as if it ended there (its checksum then fails, and the
+/// host is asked to resend).
+fn line_buffer(raw: &str) -> String {
+    let kept = raw.split(';').next().unwrap_or("");
+    kept.chars().take(proto::MAX_CMD_SIZE - 1).collect()
+}
+
 /// The command word of a queued command, upper-cased (`M110`).
 fn word(cmd: &str) -> String {
     cmd.split_whitespace()
@@ -228,6 +237,7 @@ impl<E: LineExecutor> Device<E> {
             let Some(line) = s.link.take_line() else {
                 return;
             };
+            let line = line_buffer(&line.text);
             self.stats.log.push(format!("> {line}"));
             match s.marlin.checker.accept(&line) {
                 Accept::Empty => {}

@@ -528,8 +528,10 @@ impl<E: LineExecutor> Device<E> {
     fn parse_step(&mut self, s: &mut Session, now: Instant) -> Option<String> {
         if s.parsing.is_none() {
             let line = s.link.take_line()?;
-            self.stats.log.push(format!("> {line}"));
-            s.parsing = Some((now + self.opts.process, line));
+            self.stats.log.push(format!("> {}", line.text));
+            // An overflowed line keeps its first LINE_CAP bytes: far past GRBL's 80, so its
+            // protocol loop answers it `error:11` (STATUS_OVERFLOW) and reads the next.
+            s.parsing = Some((now + self.opts.process, line.text));
         }
         let (due, _) = s.parsing.as_ref()?;
         if *due > now {

@@ -406,3 +406,70 @@ fn a_new_connection_resets_the_modes_so_the_set_up_must_be_sent_again() {
     let report = d.into_executor().finish();
     assert!((report.fed_mm - 5.0).abs() < 1e-9, "fed {}", report.fed_mm);
 }
+
+/// A reply to `cmd` comes after whatever `garbage` caused: the device still reads and answers.
+/// (Garbage sent without flow control may overflow the ring and lose bytes, newlines too, as on
+/// the real boards; the newline before `cmd`, sent once the device is quiet, ends what is left.)
+fn answers_after(r: &mut Rig, garbage: &[u8], cmd: &str) -> Vec<String> {
+    r.port.write_all(garbage).unwrap();
+    let mut got = r.during(Duration::from_millis(200));
+    r.send("\n");
+    got.extend(r.during(Duration::from_millis(200)));
+    r.send(&format!("{cmd}\n"));
+    got.extend(r.during(Duration::from_millis(300)));
+    got
+}
+
+#[test]
+fn a_line_longer_than_the_receive_buffer_is_answered_and_the_next_goes_on() {
+    // GRBL: the protocol loop reads the ring into its 80-byte line buffer as bytes come, so
+    // the 300-byte line does not block it; its end is answered error:11 (STATUS_OVERFLOW).
+    let mut r = rig("grbl", opts(Protocol::Grbl));
+    r.until(|l| l.starts_with("Grbl"));
+    let long = format!("G1 X{}", "1".repeat(300));
+    r.send(&format!("{long}\n"));
+    assert_eq!(r.until(|l| l.starts_with("error:")), ["error:11"]);
+    r.send("G21\n");
+    assert_eq!(r.until(|l| l == "ok" || l.starts_with("error")), ["ok"]);
+    r.stop();
+    // Marlin: `process_stream_char` keeps the first MAX_CMD_SIZE - 1 characters and skips the
+    // rest; the line is processed (here a display message) and the next one too.
+    let mut r = rig("marlin", opts(Protocol::Marlin));
+    r.until(|l| l.starts_with("echo:BUFSIZE"));
+    r.send(&format!("M117 {}\nG21\n", "a".repeat(300)));
+    assert_eq!(oks(&r.until(false_after(2))), 2);
+    r.stop();
+}
+
+#[test]
+fn both_devices_keep_answering_through_rounds_of_garbage() {
+    use rand::Rng;
+    for (profile, protocol, banner) in [
+        ("grbl", Protocol::Grbl, "Grbl"),
+        ("marlin", Protocol::Marlin, "echo:BUFSIZE"),
+    ] {
+        let mut r = rig(profile, opts(protocol));
+        r.until(|l| l.starts_with(banner));
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        for round in 0..12 {
+            let n = rng.random_range(1..400);
+            // Any byte but a reset (Ctrl-X) and the emergency stop's letters, which end a
+            // session on purpose; long runs without a newline and lines of control bytes.
+            let garbage: Vec<u8> = (0..n)
+                .map(|_| loop {
+                    let b: u8 = rng.random();
+                    if b != 0x18 && b != b'M' && b != b'!' {
+                        break b;
+                    }
+                })
+                .collect();
+            let got = answers_after(&mut r, &garbage, "G21");
+            assert_eq!(
+                got.last().map(String::as_str),
+                Some("ok"),
+                "{profile} round {round}: {got:?}"
+            );
+        }
+        r.stop();
+    }
+}
