@@ -395,7 +395,7 @@ fn plan_path(
         ));
     }
     if planned.wire.cut_length_mm > ctx.limits.stock_length_mm && depth < 8 {
-        if let Some(halves) = split_for_stock(ctx, &piece, &planned, path_no) {
+        if let Some(halves) = split_for_stock(ctx, &piece, &planned, path_no, next_cut) {
             return halves
                 .into_iter()
                 .flat_map(|h| plan_path(ctx, h, path_no, depth + 1, next_cut))
@@ -503,12 +503,14 @@ fn as_good_a_fit(ctx: &Ctx, rev: &Planned, planned: &Planned) -> bool {
 }
 
 /// A wire longer than the stock: split at the interior node that best halves the path, each
-/// half noting the split; `None` when the path has no interior node.
+/// half noting the split; `None` when the path has no interior node. The split is a cut joint
+/// like the body's cuts, numbered `*next_cut` (which is advanced).
 fn split_for_stock(
     ctx: &Ctx,
     piece: &Piece,
     planned: &Planned,
     path_no: usize,
+    next_cut: &mut usize,
 ) -> Option<Vec<Piece>> {
     let stock = ctx.limits.stock_length_mm;
     // Split at the interior node that best halves the path.
@@ -539,13 +541,21 @@ fn split_for_stock(
                 .map(|&(id, j)| (id, j - first))
                 .collect()
         };
+        let mut cuts: Vec<(usize, usize)> = part(&piece.cuts);
+        // The split ends the first half and starts the second.
+        if first == 0 {
+            cuts.push((*next_cut, i));
+        } else {
+            cuts.insert(0, (*next_cut, 0));
+        }
         halves.push(Piece {
             points: piece.points[lo..hi].to_vec(),
             nodes: part(&piece.nodes),
-            cuts: part(&piece.cuts),
+            cuts,
             warnings: w,
         });
     }
+    *next_cut += 1;
     Some(halves)
 }
 

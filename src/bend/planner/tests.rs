@@ -699,6 +699,11 @@ fn long_wires_split_at_a_node_and_joints_are_listed() {
     assert_eq!(p.wires[0].joints[0].s_mm, 200.0);
     assert_eq!(p.wires[1].joints[0].s_mm, 0.0);
     assert_eq!(p.wires[2].joints[0].point_mm, [100.0, 100.0, 0.0]);
+    // The split is a cut joint of both halves (the third wire only meets the node).
+    let cuts = |w: &WirePlan| w.joints.iter().filter_map(|j| j.cut).collect::<Vec<_>>();
+    assert_eq!(cuts(&p.wires[0]), vec![1]);
+    assert_eq!(cuts(&p.wires[1]), vec![1]);
+    assert!(cuts(&p.wires[2]).is_empty());
     // Without a node to split at, it is a violation naming the wire.
     let mut c = path(&pts);
     c.nodes.clear();
