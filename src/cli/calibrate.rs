@@ -10,7 +10,7 @@ use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use wireart::bend::springback_fit::{fit_linear, fit_table, Fit, Measured};
 use wireart::bend::Springback;
-use wireart::geom::compact;
+use wireart::geom::{compact, round_to};
 use wireart::machine::coupon::{coupon, default_angles};
 use wireart::machine::profile_edit::with_springback;
 use wireart::machine::{emit, simulate_text, Profile, SimOptions};
@@ -107,8 +107,8 @@ fn run_coupon(args: CouponArgs, ctx: Ctx) -> anyhow::Result<()> {
             eprintln!(
                 "  {:>4}  {:>7}  {:>10}",
                 k + 1,
-                compact(round2(s.bend_deg.abs())),
-                compact(round2(s.commanded_bend_deg.abs()))
+                compact(round_to(s.bend_deg.abs(), 2)),
+                compact(round_to(s.commanded_bend_deg.abs(), 2))
             );
         }
         eprintln!(
@@ -150,7 +150,7 @@ fn run_fit(args: FitArgs, ctx: Ctx) -> anyhow::Result<()> {
         "fitted by wireart calibrate to {} bends: {} {}°",
         data.len(),
         residual_name(&fit.model),
-        compact(round2(fit.max_residual_deg()))
+        compact(round_to(fit.max_residual_deg(), 2))
     );
     let out = with_springback(&text, &args.profile, &fit.model, &note)
         .context("the fitted springback")
@@ -289,7 +289,7 @@ fn choose(data: &[Measured], model: &str) -> anyhow::Result<(Fit, String)> {
             } else {
                 let why = format!(
                     "the line misses a bend by {}° (over {LINEAR_IS_ENOUGH_DEG}°)",
-                    compact(round2(line.max_residual_deg()))
+                    compact(round_to(line.max_residual_deg(), 2))
                 );
                 (fitted(fit_table(data))?, why)
             }
@@ -305,11 +305,6 @@ fn profile_text(name_or_path: &str) -> anyhow::Result<String> {
     std::fs::read_to_string(name_or_path)
         .with_context(|| name_or_path.to_string())
         .exit_code(Exit::Input)
-}
-
-/// `x` to 0.01 (and no `-0`).
-fn round2(x: f64) -> f64 {
-    (x * 100.0).round() / 100.0 + 0.0
 }
 
 /// The fit on stderr as a table, or on stdout as JSON.
@@ -335,20 +330,20 @@ fn report(args: &FitArgs, data: &[Measured], fit: &Fit, why: &str, ctx: Ctx) -> 
     }
     eprintln!("  bend  commanded°  measured°  residual°");
     for (i, (m, r)) in data.iter().zip(&fit.residuals_deg).enumerate() {
-        let r = r.map_or("-".to_string(), |r| compact(round2(r)));
+        let r = r.map_or("-".to_string(), |r| compact(round_to(r, 2)));
         eprintln!(
             "  {:>4}  {:>10}  {:>9}  {:>9}",
             i + 1,
-            compact(round2(m.commanded_deg)),
-            compact(round2(m.formed_deg)),
+            compact(round_to(m.commanded_deg, 2)),
+            compact(round_to(m.formed_deg, 2)),
             r
         );
     }
     eprintln!(
         "fitted {kind} springback ({params}): {why}; {} {}° (rms {}°)",
         residual_name(&fit.model),
-        compact(round2(fit.max_residual_deg())),
-        compact(round2(fit.rms_residual_deg()))
+        compact(round_to(fit.max_residual_deg(), 2)),
+        compact(round_to(fit.rms_residual_deg(), 2))
     );
     eprintln!(
         "wrote {}; check it with `wireart calibrate coupon --profile {} -o check.gcode`",
@@ -375,8 +370,8 @@ fn describe(model: &Springback) -> (&'static str, String) {
             "linear",
             format!(
                 "a = {}, b = {}°",
-                compact((a * 1e4).round() / 1e4),
-                compact(round2(*b))
+                compact(round_to(*a, 4)),
+                compact(round_to(*b, 2))
             ),
         ),
         Springback::Table { points } => ("table", format!("{} points", points.len())),

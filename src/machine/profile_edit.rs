@@ -2,6 +2,7 @@
 //! replaces `bending.springback` and keeps every other line, comment and key order.
 
 use crate::bend::Springback;
+use crate::geom::round_to;
 use crate::machine::profile::{Profile, ProfileError};
 use toml_edit::{Array, DocumentMut, InlineTable, Item, Value};
 
@@ -49,7 +50,7 @@ pub fn with_springback(
 /// The springback model as the profile writes it: `{ model = "linear", a = .., b = .. }`.
 fn inline(model: &Springback) -> InlineTable {
     let mut t = InlineTable::new();
-    let round = |x: f64| (x * 1e4).round() / 1e4;
+    let round = |x: f64| round_to(x, 4);
     match model {
         Springback::None => {
             t.insert("model", "none".into());

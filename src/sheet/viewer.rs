@@ -9,6 +9,7 @@
 //! then, `die_s[k]`.
 
 use crate::bend::WirePlan;
+use crate::geom::round_to;
 use crate::sheet::colour;
 use serde::Serialize;
 
@@ -44,13 +45,9 @@ struct WireData {
     die_s: Vec<f64>,
 }
 
-/// Round to 0.01 (mm or degrees): the page's numbers, short and deterministic.
-fn r2(x: f64) -> f64 {
-    (x * 100.0).round() / 100.0 + 0.0
-}
-
-fn r2_point(p: &[f64; 3]) -> [f64; 3] {
-    [r2(p[0]), r2(p[1]), r2(p[2])]
+/// A point to 0.01 mm: the page's numbers, short and deterministic.
+fn rounded_point(p: &[f64; 3]) -> [f64; 3] {
+    [round_to(p[0], 2), round_to(p[1], 2), round_to(p[2], 2)]
 }
 
 /// The page for the wires of a plan (numbered from 1, as the sheets and programs number them)
@@ -88,23 +85,23 @@ fn wire_data(i: usize, w: &WirePlan, f: &FormedWire) -> WireData {
         name: format!("wire {}", i + 1),
         colour: colour(i),
         bends: w.bend_count(),
-        cut_mm: r2(w.cut_length_mm),
-        target: w.target_mm.iter().map(r2_point).collect(),
+        cut_mm: round_to(w.cut_length_mm, 2),
+        target: w.target_mm.iter().map(rounded_point).collect(),
         steps: w
             .steps
             .iter()
             .map(|s| {
                 [
-                    r2(s.feed_mm),
-                    r2(s.rotate_deg),
-                    r2(s.bend_deg),
-                    r2(s.commanded_bend_deg),
+                    round_to(s.feed_mm, 2),
+                    round_to(s.rotate_deg, 2),
+                    round_to(s.bend_deg, 2),
+                    round_to(s.commanded_bend_deg, 2),
                 ]
             })
             .collect(),
-        formed: f.points_mm.iter().map(r2_point).collect(),
-        formed_s: f.s_mm.iter().map(|&s| r2(s)).collect(),
-        die_s: f.die_s_mm.iter().map(|&s| r2(s)).collect(),
+        formed: f.points_mm.iter().map(rounded_point).collect(),
+        formed_s: f.s_mm.iter().map(|&s| round_to(s, 2)).collect(),
+        die_s: f.die_s_mm.iter().map(|&s| round_to(s, 2)).collect(),
     }
 }
 
