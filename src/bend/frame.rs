@@ -49,6 +49,15 @@ pub fn arc_length(r_mm: f64, theta_rad: f64) -> f64 {
     r_mm * theta_rad.abs()
 }
 
+/// The developed length of `steps` on a die of centreline radius `r_mm`: Σ (feed + R·|θ|), the
+/// straights and arcs of the formed wire.
+pub fn developed_length(steps: &[Step], r_mm: f64) -> f64 {
+    steps
+        .iter()
+        .map(|s| s.feed_mm + arc_length(r_mm, s.bend_deg.to_radians()))
+        .sum()
+}
+
 /// Angle normalisation lives in [`crate::geom`]; re-exported here, where the convention is.
 pub use crate::geom::normalize_deg;
 

@@ -9,7 +9,7 @@
 //! checked with [`crate::bend::clearance`], the planner's body check.
 
 use crate::bend::clearance::body_hits;
-use crate::bend::frame::{arc_length, form};
+use crate::bend::frame::{developed_length, form};
 use crate::bend::{Step, WirePlan};
 use crate::machine::profile::Profile;
 
@@ -121,10 +121,7 @@ fn zigzag(profile: &Profile, angles_deg: &[f64], leg_mm: f64) -> Vec<Step> {
 fn wire(profile: &Profile, steps: Vec<Step>) -> WirePlan {
     let r = profile.bending.die_radius_mm;
     let target: Vec<[f64; 3]> = form(&steps, r, 8).iter().map(|p| [p.x, p.y, p.z]).collect();
-    let developed: f64 = steps
-        .iter()
-        .map(|s| s.feed_mm + arc_length(r, s.bend_deg.to_radians()))
-        .sum();
+    let developed = developed_length(&steps, r);
     WirePlan {
         mm_per_unit: 1.0,
         bend_radius_mm: r,

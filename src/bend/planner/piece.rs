@@ -11,7 +11,7 @@ use crate::bend::developed::Developed;
 use crate::bend::discretize::{
     arclength, dedup_map, discretize, discretize_smoothed, Cause, Discretized, Params,
 };
-use crate::bend::frame::{arc_length, normalize_deg};
+use crate::bend::frame::{developed_length, normalize_deg};
 use crate::bend::limits::MachineLimits;
 use crate::bend::plan::{round_to, Joint, StartFrame, Step, WirePlan};
 use crate::bend::rounding::PAST_DIE;
@@ -335,11 +335,7 @@ fn lengths(
     deviation: f64,
     violations: &mut Violations,
 ) -> Lengths {
-    let r = lim.die_radius_mm;
-    let developed: f64 = st
-        .iter()
-        .map(|s| s.feed_mm + arc_length(r, s.bend_deg.to_radians()))
-        .sum();
+    let developed = developed_length(st, lim.die_radius_mm);
     let cut = developed + lim.grip_mm + lim.tail_mm;
     if cut > lim.stock_length_mm {
         violations.push((
