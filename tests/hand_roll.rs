@@ -4,7 +4,7 @@
 //! each wire within the plan's deviation — and does not when the turns are left out.
 
 mod common;
-use common::{model, read_json, stderr, wireart_in};
+use common::{read_json, stderr, wireart_in};
 use std::path::Path;
 
 fn simulate(dir: &Path, program: &str, wire: usize) -> std::process::Output {
@@ -27,23 +27,7 @@ fn simulate(dir: &Path, program: &str, wire: usize) -> std::process::Output {
 fn planar_profile_makes_a_3d_kit_with_hand_rolls_that_simulate_true() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let cube = model("cube.obj");
-    let o = wireart_in(
-        &[
-            "make",
-            cube.to_str().unwrap(),
-            "-q",
-            "--profile",
-            "planar",
-            "-o",
-            "kit",
-            "--triangles",
-            "1500",
-            "--regions",
-            "16",
-        ],
-        d,
-    );
+    let o = common::make_small_cube_kit(d, &["--profile", "planar"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let report = read_json(&d.join("kit/report.json"));
     let wires = report["wires"].as_u64().unwrap() as usize;
@@ -81,23 +65,7 @@ fn without_manual_roll_a_3d_wire_is_refused_naming_the_key() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     common::flat_only_profile(d);
-    let cube = model("cube.obj");
-    let o = wireart_in(
-        &[
-            "make",
-            cube.to_str().unwrap(),
-            "-q",
-            "--profile",
-            "flat-only.toml",
-            "-o",
-            "kit",
-            "--triangles",
-            "1500",
-            "--regions",
-            "16",
-        ],
-        d,
-    );
+    let o = common::make_small_cube_kit(d, &["--profile", "flat-only.toml"]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(stderr(&o).contains("not planar"), "{}", stderr(&o));
     assert!(!d.join("kit").exists());

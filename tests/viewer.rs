@@ -6,7 +6,7 @@
 //! in which case a missing browser fails the test.
 
 mod common;
-use common::{model, read_json, stderr, wireart_in};
+use common::{read_json, stderr};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -66,21 +66,7 @@ fn body_data(dom: &str, name: &str) -> Option<String> {
 #[test]
 fn the_kit_viewer_loads_draws_every_wire_and_plays_a_wire() {
     let dir = tempfile::tempdir().unwrap();
-    let cube = model("cube.obj");
-    let o = wireart_in(
-        &[
-            "make",
-            cube.to_str().unwrap(),
-            "-q",
-            "-o",
-            "kit",
-            "--triangles",
-            "1500",
-            "--regions",
-            "16",
-        ],
-        dir.path(),
-    );
+    let o = common::make_small_cube_kit(dir.path(), &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let kit = dir.path().join("kit");
     let page = kit.join("viewer.html");

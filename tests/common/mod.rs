@@ -56,3 +56,22 @@ pub fn flat_only_profile(dir: &Path) -> PathBuf {
     std::fs::write(&p, text).expect("write flat-only.toml");
     p
 }
+
+/// `wireart make -q` on the example cube into `dir/kit`, with the small edges settings the kit
+/// tests use (`--triangles 1500 --regions 16`) and `extra` arguments (e.g. a profile).
+pub fn make_small_cube_kit(dir: &Path, extra: &[&str]) -> Output {
+    let cube = model("cube.obj");
+    let mut args = vec![
+        "make",
+        cube.to_str().expect("utf-8 path"),
+        "-q",
+        "-o",
+        "kit",
+        "--triangles",
+        "1500",
+        "--regions",
+        "16",
+    ];
+    args.extend_from_slice(extra);
+    wireart_in(&args, dir)
+}
