@@ -8,12 +8,16 @@ use common::{read_json, stderr, wireart_in};
 use std::path::Path;
 
 fn simulate(dir: &Path, program: &str, wire: usize) -> std::process::Output {
+    simulate_on(dir, "planar", program, wire)
+}
+
+fn simulate_on(dir: &Path, profile: &str, program: &str, wire: usize) -> std::process::Output {
     wireart_in(
         &[
             "simulate",
             program,
             "--profile",
-            "planar",
+            profile,
             "--compare",
             "kit/plan.json",
             "--wire",
@@ -75,4 +79,42 @@ fn without_manual_roll_a_3d_wire_is_refused_naming_the_key() {
         .replace("can_rotate = true", "can_rotate = true\nmanual_roll = true");
     let e = wireart::machine::Profile::from_toml(&grbl, "x").unwrap_err();
     assert!(e.to_string().contains("axes.manual_roll"), "{e}");
+}
+
+#[test]
+fn planar_pieces_make_a_3d_kit_with_no_hand_roll_even_without_manual_roll() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    common::flat_only_profile(d);
+    let o = common::make_small_cube_kit(d, &["--profile", "flat-only.toml", "--planar-pieces"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report = read_json(&d.join("kit/report.json"));
+    let wires = report["wires"].as_u64().unwrap() as usize;
+    let before = report["wires_before_cuts"].as_u64().unwrap() as usize;
+    // The cube's wires turn from face to face: they are cut, and the cuts are joints.
+    assert!(wires > before, "{wires} wires from {before} paths");
+    assert!(report["joints_added"].as_u64().unwrap() as usize >= wires - before);
+    assert!(!d.join("kit/sheets/00-hand-rolls-1.svg").exists());
+    let plan = read_json(&d.join("kit/plan.json"));
+    for (i, w) in plan["wires"].as_array().unwrap().iter().enumerate() {
+        // A machine without a roll axis: every piece is bent in one plane, with no roll.
+        for s in w["steps"].as_array().unwrap() {
+            assert_eq!(s["rotate_deg"].as_f64(), Some(0.0), "wire {}", i + 1);
+        }
+        let name = format!("kit/wire-{:02}.gcode", i + 1);
+        let text = std::fs::read_to_string(d.join(&name)).unwrap();
+        assert!(!text.contains("HAND ROLL"), "{name}");
+        let o = simulate_on(d, "flat-only.toml", &name, i + 1);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn planar_pieces_on_a_machine_with_a_roll_axis_is_a_usage_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = common::make_small_cube_kit(dir.path(), &["--profile", "grbl", "--planar-pieces"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--planar-pieces"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("roll axis"), "{}", stderr(&o));
+    assert!(!dir.path().join("kit").exists());
 }

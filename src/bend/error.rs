@@ -47,6 +47,15 @@ pub enum PlanError {
         /// The allowed range.
         msg: String,
     },
+    /// `--planar-pieces` on a machine that rolls the wire itself.
+    #[error(
+        "option --planar-pieces: profile {profile} has a roll axis, so its wires need no hand \
+         rolls; the option is for benders without one (axes.can_rotate = false)"
+    )]
+    PlanarPiecesWithRollAxis {
+        /// The profile's name.
+        profile: String,
+    },
     /// Machine limits that cannot be met.
     #[error("{}{}; pass --allow-violations to write the plan anyway",
         .0.first().map(|v| v.to_string()).unwrap_or_default(),

@@ -132,6 +132,9 @@ pub struct MachineLimits {
     pub bends_both_ways: bool,
     /// True when the machine can roll the wire between bends.
     pub can_rotate: bool,
+    /// True when the roll is turned by hand at a pause (`axes.manual_roll`: a 2D bender); then
+    /// `can_rotate` is true too, and the roll has no end stops.
+    pub manual_roll: bool,
     /// Roll axis range, in degrees, as absolute positions; `None` for continuous rotation.
     pub rotate_range_deg: Option<(f64, f64)>,
     /// Longest wire the machine can feed.

@@ -209,7 +209,9 @@ mod table {
         fn exit(&self) -> Exit {
             match self {
                 PlanError::Limits(_) | PlanError::Collisions { .. } => Exit::Check,
-                PlanError::BadOption { .. } => Exit::Usage,
+                PlanError::BadOption { .. } | PlanError::PlanarPiecesWithRollAxis { .. } => {
+                    Exit::Usage
+                }
                 PlanError::Output(_) => Exit::Output,
                 _ => Exit::Input,
             }

@@ -31,6 +31,10 @@ pub struct PlanStageArgs {
     /// each so it can be bent by hand (without this, such bends fail with exit code 3).
     #[arg(long)]
     pub allow_collisions: bool,
+    /// For a bender without a roll axis: cut each wire into pieces that each lie in one plane,
+    /// bent with no roll and joined at cut joints, instead of pausing for hand rolls.
+    #[arg(long)]
+    pub planar_pieces: bool,
 }
 
 impl PlanStageArgs {
@@ -42,6 +46,7 @@ impl PlanStageArgs {
             allow_violations: self.allow_violations,
             cuts: !self.no_cuts,
             allow_collisions: self.allow_collisions,
+            planar_pieces: self.planar_pieces,
             ..PlanOptions::default()
         })
     }

@@ -594,6 +594,7 @@ impl Profile {
             max_bend_deg: self.bending.max_bend_deg,
             bends_both_ways: self.bending.both_directions,
             can_rotate: self.axes.can_rotate || self.axes.manual_roll,
+            manual_roll: self.axes.manual_roll,
             rotate_range_deg: self.rotate_range_deg(),
             stock_length_mm: self.wire.stock_length_mm,
             grip_mm: self.wire.grip_mm,

@@ -26,6 +26,7 @@ use std::collections::BTreeMap;
 
 mod cut;
 mod piece;
+mod planar;
 
 /// Options of the planning stage.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +54,10 @@ pub struct PlanOptions {
     /// Plan bends that still swing the formed wire into the machine body, marking them to be
     /// bent by hand, instead of failing with [`PlanError::Collisions`] (default false).
     pub allow_collisions: bool,
+    /// For a bender without a roll axis: cut each path into pieces that each lie in one plane
+    /// (within half the tolerance), formed with no roll, instead of pausing for hand rolls
+    /// (default false; `--planar-pieces`).
+    pub planar_pieces: bool,
 }
 
 impl Default for PlanOptions {
@@ -68,6 +73,7 @@ impl Default for PlanOptions {
             allow_violations: false,
             cuts: true,
             allow_collisions: false,
+            planar_pieces: false,
         }
     }
 }
@@ -178,7 +184,16 @@ pub fn plan(
                 msg: "all its points coincide; a wire needs length".into(),
             });
         }
-        for planned in plan_path(&ctx, piece, pi + 1, 0, &mut next_cut) {
+        let pieces = if opts.planar_pieces {
+            planar::planar_pieces(&ctx, piece, pi + 1, &mut next_cut)
+        } else {
+            vec![piece]
+        };
+        let planned_pieces = pieces
+            .into_iter()
+            .flat_map(|p| plan_path(&ctx, p, pi + 1, 0, &mut next_cut))
+            .collect::<Vec<_>>();
+        for planned in planned_pieces {
             let n = wires.len() + 1;
             let mut w = planned.wire;
             for h in &planned.body {
@@ -362,6 +377,11 @@ impl PlanOptions {
 
 /// The checks of [`PlanOptions::validate`], option by option.
 fn check_options(o: &PlanOptions, limits: &MachineLimits) -> Result<(), PlanError> {
+    if o.planar_pieces && limits.can_rotate && !limits.manual_roll {
+        return Err(PlanError::PlanarPiecesWithRollAxis {
+            profile: limits.profile.clone(),
+        });
+    }
     let within = |name: &'static str, v: f64, lo: f64, hi: f64, what: &str| {
         if v.is_finite() && (lo..=hi).contains(&v) {
             Ok(())

@@ -26,8 +26,7 @@ pub(super) fn plan_piece(ctx: &Ctx, piece: &Piece) -> Planned {
     let lim = ctx.limits;
     let mut warnings = piece.warnings.clone();
     let mut violations: Violations = Vec::new();
-    let (target, index, extra_dev) =
-        planar_target(lim, ctx.opts.tolerance_mm, piece, &mut violations);
+    let (target, index, extra_dev) = planar_target(ctx, piece, &mut violations);
     let anchors: Vec<usize> = joint_nodes(ctx, piece).map(|(_, i)| index[i]).collect();
     let d = discretize_best(ctx, &target, &anchors);
     let (mut st, roll_violation) = roll_steps(lim, &d.corners, &mut warnings, &mut violations);
@@ -95,19 +94,19 @@ fn clear_body(lim: &MachineLimits, st: &mut [Step], warnings: &mut Vec<String>) 
 }
 
 /// The target polyline in mm, exact repeats dropped, the target index of each piece point, and
-/// how far it was moved. A machine without a roll axis bends the wire in its best-fit plane:
-/// the target is projected onto it when every point is within the tolerance of it (and moved
-/// by up to that offset), and is a violation otherwise.
+/// how far it was moved. A machine without a roll axis (or a planar piece, `--planar-pieces`)
+/// bends the wire in its best-fit plane: the target is projected onto it when every point is
+/// within the tolerance of it (and moved by up to that offset), and is a violation otherwise.
 fn planar_target(
-    lim: &MachineLimits,
-    tol: f64,
+    ctx: &Ctx,
     piece: &Piece,
     violations: &mut Violations,
 ) -> (Vec<Point3>, Vec<usize>, f64) {
+    let (lim, tol) = (ctx.limits, ctx.opts.tolerance_mm);
     let (mut target, mut index) = dedup_map(&piece.points, 1e-9);
     let mut extra_dev = 0.0;
-    // A machine without a roll axis: bend the wire in its best-fit plane.
-    if !lim.can_rotate {
+    // A machine without a roll axis, or a planar piece: bend the wire in its best-fit plane.
+    if !lim.can_rotate || ctx.opts.planar_pieces {
         let fit = best_fit_plane(&target);
         let (c, nrm, off) = (fit.centroid, fit.normal, fit.max_offset);
         if off > tol {

@@ -19,6 +19,7 @@ fn limits(r: f64) -> MachineLimits {
         max_bend_deg: 135.0,
         bends_both_ways: true,
         can_rotate: true,
+        manual_roll: false,
         rotate_range_deg: None,
         stock_length_mm: 2000.0,
         grip_mm: 30.0,
