@@ -130,6 +130,26 @@ fn scale_keeps_the_models_own_units_as_mm() {
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["size_mm"].as_f64(), Some(60.0), "{v}");
+    // The summary rounds what it prints: 1.23456789 × 60 units, to 6 significant digits.
+    let o = wireart_in(
+        &[
+            "plan",
+            "chair.obj",
+            "-p",
+            "grbl",
+            "-o",
+            "q.json",
+            "--scale",
+            "1.23456789",
+        ],
+        t.path(),
+    );
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("scale 1.23457 mm/unit, size 74.0741 mm"),
+        "{out}{}",
+        stderr(&o)
+    );
 }
 
 #[test]

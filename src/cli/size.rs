@@ -39,11 +39,12 @@ impl SizeArgs {
 
     /// "size 150 mm", or "scale 1 mm/unit, size 87.2 mm" for a model of largest side `side`.
     pub fn describe(&self, side: f64) -> String {
-        let size = wireart::geom::compact(self.size_for(side));
+        use wireart::geom::{compact, round_significant};
+        let size = compact(round_significant(self.size_for(side), 6));
         match self.scale {
             Some(s) => format!(
                 "scale {} mm/unit, size {size} mm",
-                wireart::geom::compact(s)
+                compact(round_significant(s, 6))
             ),
             None => format!("size {size} mm"),
         }

@@ -37,5 +37,5 @@ pub use measure::{angle_between, is_finite, point_segment_distance, polyline_len
 pub use perpendicular::any_perpendicular;
 pub use plane::{best_fit_plane, centroid_scatter, PlaneFit};
 pub use point_grid::PointGrid;
-pub use round::{compact, round_decimals, round_to};
+pub use round::{compact, round_decimals, round_significant, round_to};
 pub use union_find::UnionFind;

@@ -18,6 +18,16 @@ pub fn round_to(x: f64, decimals: i32) -> f64 {
     }
 }
 
+/// `x` rounded to `digits` significant digits (for a message: `170.51566590342725` to 6 is
+/// `170.516`); zero and non-finite values are returned as they are.
+pub fn round_significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let places = digits - 1 - x.abs().log10().floor() as i32;
+    round_to(x, places)
+}
+
 /// `x` as a short number for a message: plain where that is short (`0.5`, `150`, `0.000001`),
 /// else in exponent form (`1e308`, `-1e-9`), so no message holds 300 digits.
 pub fn compact(x: f64) -> String {
@@ -40,6 +50,15 @@ mod tests {
         assert_eq!(compact(-1e-9), "-1e-9");
         assert_eq!(compact(f64::INFINITY), "inf");
         assert_eq!(compact(1234.5678), "1234.5678");
+    }
+
+    #[test]
+    fn significant_digits() {
+        assert_eq!(round_significant(170.51566590342725, 6), 170.516);
+        assert_eq!(round_significant(57.40532132666694, 4), 57.41);
+        assert_eq!(round_significant(0.000123456, 3), 0.000123);
+        assert_eq!(round_significant(25.4, 6), 25.4);
+        assert_eq!(round_significant(0.0, 6), 0.0);
     }
 
     #[test]
