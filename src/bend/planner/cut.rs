@@ -6,11 +6,16 @@
 //! one path fed from one end the greedy partition — grow each piece from the feed end as far as
 //! it stays formable — has the fewest pieces (the interval-covering exchange argument: the
 //! greedy piece ends no earlier than the first piece of any partition, and by induction so does
-//! each of its ends). A bend's hit depends only on the steps before it, so "as far as it stays
-//! formable" is read off one walk of the rest of the path's corners (the path is discretised
-//! once): up to the corner of its first colliding bend. Each piece is then planned on its own. Both ends are tried and the fewer pieces kept (ties: from the start). A cut
-//! moves back to the latest network node before it when the rest, cut greedily from that node,
-//! needs no more pieces (joining at a junction the wires meet at anyway).
+//! each of its ends). The same holds when each piece may be fed from either of its ends (the
+//! pieces formable from one end or the other are still closed under sub-intervals), so each
+//! piece grows as far as it stays formable from either end. From its start, a bend's hit
+//! depends only on the steps before it, so that reach is read off one walk of the rest of the
+//! path's corners (the path is discretised once): up to the corner of its first colliding
+//! bend; from its far end, by bisection on the end. Each piece is then planned on its own, and
+//! picks its feed end again. The greedy is started from both ends of the path and the fewer
+//! pieces kept (ties: from the start). A cut moves back to the latest network node before it
+//! when the rest, cut greedily from that node, needs no more pieces (joining at a junction the
+//! wires meet at anyway).
 
 use super::piece::plan_piece;
 use super::{Ctx, Piece, Planned};
@@ -22,7 +27,7 @@ use crate::geom::Point3;
 /// Most pieces one path is cut into before the planner gives up cutting it.
 const MAX_PIECES: usize = 64;
 
-/// The pieces of `piece` (each formable from its start, as far as the planner can tell), the
+/// The pieces of `piece` (each formable from one of its ends, as far as the planner can tell), the
 /// cuts numbered from `*next_cut` on (which is advanced), or `None` when cutting does not help
 /// (one piece, or a bend that collides on its own).
 ///
@@ -37,17 +42,18 @@ pub(super) fn formable_pieces(
     // An end that forms the whole piece was already tried and rejected by the caller (it does
     // not fit as well): only real cuts count here, else a rejected whole piece would stand for
     // "cutting does not help" and the piece would stay colliding.
-    let cut = |p: &Piece, k: Option<&Planned>| cut_piece(ctx, p, k).filter(|v| v.len() >= 2);
-    let best = match (cut(piece, known[0]), cut(&piece.reversed(), known[1])) {
-        (Some(f), Some(b)) => {
-            if b.len() < f.len() {
-                b
-            } else {
-                f
-            }
-        }
-        (f, b) => f.or(b)?,
+    // Pieces fed from either of their ends first; when that finds the whole piece formable
+    // from the refused end, each piece fed from the end the greedy starts at.
+    let rev = piece.reversed();
+    let cut = |p: &Piece, k: Option<&Planned>, either: bool| {
+        cut_piece(ctx, p, k, either).filter(|v| v.len() >= 2)
     };
+    let fewest = |f: Option<Vec<Piece>>, b: Option<Vec<Piece>>| match (f, b) {
+        (Some(f), Some(b)) => Some(if b.len() < f.len() { b } else { f }),
+        (f, b) => f.or(b),
+    };
+    let best = fewest(cut(piece, known[0], true), cut(&rev, known[1], true))
+        .or_else(|| fewest(cut(piece, known[0], false), cut(&rev, known[1], false)))?;
     let n = best.len();
     let mut pieces = Vec::with_capacity(n);
     for (i, mut p) in best.into_iter().enumerate() {
@@ -69,9 +75,14 @@ pub(super) fn formable_pieces(
 /// Local cut tags start here (renumbered kit-wide once the pieces are chosen).
 const CUT_TAG: usize = usize::MAX / 2;
 
-/// `piece` fed from its start, cut greedily (at network nodes where that adds no piece);
-/// `known`: its plan, when already made.
-fn cut_piece(ctx: &Ctx, piece: &Piece, known: Option<&Planned>) -> Option<Vec<Piece>> {
+/// `piece` cut greedily from its start (at network nodes where that adds no piece), each
+/// piece fed from either end (`either`) or from its start; `known`: its plan, when made.
+fn cut_piece(
+    ctx: &Ctx,
+    piece: &Piece,
+    known: Option<&Planned>,
+    either: bool,
+) -> Option<Vec<Piece>> {
     let made;
     let planned = match known {
         Some(p) => p,
@@ -91,12 +102,12 @@ fn cut_piece(ctx: &Ctx, piece: &Piece, known: Option<&Planned>) -> Option<Vec<Pi
     let mut at: Vec<f64> = Vec::new();
     let mut start = 0;
     loop {
-        let cuts = greedy(ctx, corners, start)?;
+        let cuts = greedy(ctx, corners, start, either)?;
         let Some(&c) = cuts.first() else { break };
         let s = corner_s(&piece.points, corners, c)?;
         let prev = at.last().copied().unwrap_or(0.0);
         let (s, next) =
-            node_before(ctx, piece, corners, (prev, s), cuts.len() - 1).unwrap_or((s, c));
+            node_before(ctx, piece, corners, (prev, s), cuts.len() - 1, either).unwrap_or((s, c));
         if s <= prev + 1e-6 || s >= total - 1e-6 || next <= start {
             return None;
         }
@@ -117,36 +128,94 @@ fn cut_piece(ctx: &Ctx, piece: &Piece, known: Option<&Planned>) -> Option<Vec<Pi
 }
 
 /// Greedy cut of the corner polyline `corners` from corner `from` on: the corner indices of
-/// the cuts, each at the corner of the first bend that collides when forming from the last
-/// cut. A hit depends only on the steps before it, so one walk per piece finds it. `None` when
-/// a piece cannot be made (a bend that collides with nothing formed before it but its feed).
-fn greedy(ctx: &Ctx, corners: &[Point3], from: usize) -> Option<Vec<usize>> {
-    let lim = ctx.limits;
-    let check = Clearance {
-        r_die: lim.die_radius_mm,
-        diameter: lim.wire_diameter_mm,
-        body: &lim.body,
-    };
-    let may_flip = lim.bends_both_ways && lim.can_rotate && !lim.body.symmetric_about_feed_axis();
-    let rule = RollRule {
-        both_ways: lim.bends_both_ways,
-        offset_deg: 0.0,
-        steer: None,
-    };
+/// the cuts. Each piece is fed from whichever of its ends lets it grow farther: from its start
+/// it reaches the corner of the first bend that collides (a hit depends only on the steps
+/// before it, so one walk finds it); from its far end, the last corner j such that
+/// `corners[start..=j]` fed from j clears the body, found by bisection (a piece cut from a
+/// formable piece is formable, so that is monotone in j; only when `either`). `None` when a
+/// piece cannot be made (a bend that collides with nothing formed before it but its feed).
+fn greedy(ctx: &Ctx, corners: &[Point3], from: usize, either: bool) -> Option<Vec<usize>> {
+    let check = Check::new(ctx);
+    let last = corners.len() - 1;
     let mut start = from;
     let mut cuts = Vec::new();
-    while corners.len() - start >= 3 && cuts.len() < MAX_PIECES {
-        let (mut st, _) = steps(&corners[start..], lim.die_radius_mm, rule);
-        for s in &mut st {
-            s.commanded_bend_deg = lim.springback.commanded(s.bend_deg).deg;
-        }
-        let Some(first) = check.orient(&st, may_flip).hits.first().copied() else {
+    let mut rev: Vec<Point3> = Vec::with_capacity(corners.len());
+    while last - start >= 2 && cuts.len() < MAX_PIECES {
+        let Some(step) = check.first_hit(&corners[start..]) else {
             return Some(cuts);
         };
-        start += first.step + 1;
+        let fwd_end = start + step + 1;
+        if !either {
+            start = fwd_end;
+            cuts.push(start);
+            continue;
+        }
+        // From the far end: bisect for the last formable end in (fwd_end, last].
+        let mut formable_back = |j: usize| {
+            rev.clear();
+            rev.extend(corners[start..=j].iter().rev());
+            check.first_hit(&rev).is_none()
+        };
+        if formable_back(last) {
+            return Some(cuts);
+        }
+        let (mut lo, mut hi) = (fwd_end, last);
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if formable_back(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        start = lo;
         cuts.push(start);
     }
     (cuts.len() < MAX_PIECES).then_some(cuts)
+}
+
+/// The body check of a corner polyline fed from its first corner.
+struct Check<'a> {
+    ctx: &'a Ctx<'a>,
+    clearance: Clearance<'a>,
+    may_flip: bool,
+    rule: RollRule,
+}
+
+impl<'a> Check<'a> {
+    fn new(ctx: &'a Ctx<'a>) -> Check<'a> {
+        let lim = ctx.limits;
+        Check {
+            ctx,
+            clearance: Clearance {
+                r_die: lim.die_radius_mm,
+                diameter: lim.wire_diameter_mm,
+                body: &lim.body,
+            },
+            may_flip: lim.bends_both_ways
+                && lim.can_rotate
+                && !lim.body.symmetric_about_feed_axis(),
+            rule: RollRule {
+                both_ways: lim.bends_both_ways,
+                offset_deg: 0.0,
+                steer: None,
+            },
+        }
+    }
+
+    /// The step of the first bend that swings the formed part into the body, if any.
+    fn first_hit(&self, corners: &[Point3]) -> Option<usize> {
+        if corners.len() < 3 {
+            return None;
+        }
+        let lim = self.ctx.limits;
+        let (mut st, _) = steps(corners, lim.die_radius_mm, self.rule);
+        for s in &mut st {
+            s.commanded_bend_deg = lim.springback.commanded(s.bend_deg).deg;
+        }
+        let hits = self.clearance.orient(&st, self.may_flip).hits;
+        hits.first().map(|h| h.step)
+    }
 }
 
 /// The latest network node of `piece` in the stretch `(lo, hi)` of arc length whose greedy
@@ -158,6 +227,7 @@ fn node_before(
     corners: &[Point3],
     (lo, hi): (f64, f64),
     after: usize,
+    either: bool,
 ) -> Option<(f64, usize)> {
     let arc = arclength(&piece.points);
     let mut nodes: Vec<usize> = piece
@@ -176,7 +246,7 @@ fn node_before(
         let Some(c) = corner_arc.iter().rposition(|&s| s <= arc[i] + 1e-6) else {
             continue;
         };
-        if greedy(ctx, corners, c).is_some_and(|v| v.len() <= after) {
+        if greedy(ctx, corners, c, either).is_some_and(|v| v.len() <= after) {
             return Some((arc[i], c));
         }
     }
