@@ -36,12 +36,14 @@ pub struct Args {
     /// Machine profile: a bundled name (`wireart profiles`) or a .toml file.
     #[arg(long, default_value = "grbl")]
     pub profile: String,
-    /// The model's largest bounding-box side becomes this many mm.
-    #[arg(long, value_name = "MM", default_value_t = 150.0)]
-    pub size: f64,
+    #[command(flatten)]
+    pub size: super::size::SizeArgs,
     /// Output directory (refused when it exists, unless --force).
     #[arg(short, long, value_name = "DIR", default_value = "wireart-out")]
     pub output: PathBuf,
+    /// Print the kit's report (as in report.json) and the stage times as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub edges: EdgesArgs,
     #[command(flatten)]
@@ -82,7 +84,7 @@ fn options(args: &Args, profile: Profile, model_name: &str) -> anyhow::Result<Ki
         profile,
         paths: args.paths.options(),
         max_length: args.paths.max_length()?,
-        plan: args.plan.options(args.size),
+        plan: args.plan.options(&args.size),
         eval: Default::default(),
     })
 }
@@ -97,7 +99,7 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
     // Everything that can be checked before the long stages is checked first.
     let profile = Profile::load(&args.profile).classified()?;
     args.plan
-        .options(args.size)
+        .options(&args.size)
         .validate(&profile.limits())
         .classified()?;
     let out = OutputDir::create(&args.output, ctx.force).classified()?;
@@ -116,10 +118,29 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         .exit_code(Exit::Check);
     }
     let dest = made.write(out).classified()?;
-    if !ctx.quiet {
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json_summary(&made, load_s, &dest))?
+        );
+    } else if !ctx.quiet {
         print_summary(&made, load_s, &dest);
     }
     Ok(())
+}
+
+/// `--json`: where the kit went, its report and the stage times (seconds; not in the kit,
+/// which stays deterministic).
+fn json_summary(made: &Kit, load_s: f64, dest: &Path) -> serde_json::Value {
+    let times: serde_json::Map<String, serde_json::Value> = std::iter::once(("load", load_s))
+        .chain(made.times.iter().copied())
+        .map(|(n, s)| (n.to_string(), serde_json::json!(s)))
+        .collect();
+    serde_json::json!({
+        "output": dest.display().to_string(),
+        "report": made.report,
+        "times_s": times,
+    })
 }
 
 /// The summary `make` prints.
