@@ -1,10 +1,13 @@
 //! Round trip: plan → emit → parse → simulate reproduces the plan's target within the plan's
 //! reported deviation + 0.05 mm, and every formed bend within 0.1° of the plan, when the
 //! simulator's springback is the profile's model; with the compensation missing it must not.
+//! Every wire of the plan is checked: at 100 mm some shapes are cut into pieces to keep the
+//! formed wire out of the machine body, and a piece may be a plain straight (cut at both ends of
+//! a leg whose bends collide from either side), which has no bend to compensate.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use wireart::bend::{plan, PlanOptions, Springback};
+use wireart::bend::{plan, BendPlan, PlanOptions, Springback, WirePlan};
 use wireart::geom::{Point3, Vec3};
 use wireart::machine::dialect::emit;
 use wireart::machine::profile::Profile;
@@ -65,9 +68,7 @@ fn shapes() -> Vec<Vec<Point3>> {
 fn plan_emit_simulate_reproduces_the_target() {
     for name in ["grbl", "marlin"] {
         let profile = Profile::load(name).unwrap();
-        let shapes = shapes();
-        let n = shapes.len();
-        for (i, pts) in shapes.into_iter().enumerate() {
+        for (i, pts) in shapes().into_iter().enumerate() {
             let p = plan(
                 &set(vec![pts]),
                 &PlanOptions {
@@ -77,30 +78,50 @@ fn plan_emit_simulate_reproduces_the_target() {
                 &profile.limits(),
             )
             .unwrap();
-            let w = &p.wires[0];
-            let prog = emit(w, i + 1, n, &profile).unwrap();
-            let rep = simulate_text(&prog.to_text(), &profile, &SimOptions::default()).unwrap();
-            let good = compare(&rep, w);
-            let c = good.clone();
+            // The pieces cover the shape's bends between them (a cut at a corner takes one).
             assert!(
-                c.deviation_mm <= w.deviation_mm + 0.05,
-                "{name} shape {i}: simulated {} vs planned {}",
-                c.deviation_mm,
-                w.deviation_mm
+                p.wires.iter().any(|w| w.bend_count() > 0),
+                "{name} shape {i}: no piece has a bend"
             );
-            assert!(c.max_bend_error_deg <= 0.1, "{name} shape {i}: {c:?}");
-            // Without springback in the material the compensation over-bends, and it shows: in
-            // every bend and in the shape (RMS after alignment), against the compensated run.
-            let raw = SimOptions {
-                springback: Some(Springback::None),
-                ..SimOptions::default()
-            };
-            let rep = simulate_text(&prog.to_text(), &profile, &raw).unwrap();
-            let c = compare(&rep, w);
-            assert!(
-                c.rms_mm > good.rms_mm + 0.05 && c.max_bend_error_deg > 0.1,
-                "{name} shape {i}: uncompensated {c:?}"
-            );
+            for (k, w) in p.wires.iter().enumerate() {
+                round_trip(
+                    &format!("{name} shape {i} wire {}", k + 1),
+                    w,
+                    k,
+                    &p,
+                    &profile,
+                );
+            }
         }
     }
+}
+
+/// Wire `w` (number `k` of the plan) emitted, simulated and compared with its plan.
+fn round_trip(what: &str, w: &WirePlan, k: usize, p: &BendPlan, profile: &Profile) {
+    let prog = emit(w, k + 1, p.wires.len(), profile).unwrap();
+    let rep = simulate_text(&prog.to_text(), profile, &SimOptions::default()).unwrap();
+    let good = compare(&rep, w);
+    assert!(
+        good.deviation_mm <= w.deviation_mm + 0.05,
+        "{what}: simulated {} vs planned {}",
+        good.deviation_mm,
+        w.deviation_mm
+    );
+    assert!(good.max_bend_error_deg <= 0.1, "{what}: {good:?}");
+    assert_eq!(good.bends_formed, w.bend_count(), "{what}: {good:?}");
+    if w.bend_count() == 0 {
+        return; // a straight: no compensation to miss
+    }
+    // Without springback in the material the compensation over-bends, and it shows: in every
+    // bend and in the shape (RMS after alignment), against the compensated run.
+    let raw = SimOptions {
+        springback: Some(Springback::None),
+        ..SimOptions::default()
+    };
+    let rep = simulate_text(&prog.to_text(), profile, &raw).unwrap();
+    let c = compare(&rep, w);
+    assert!(
+        c.rms_mm > good.rms_mm + 0.05 && c.max_bend_error_deg > 0.1,
+        "{what}: uncompensated {c:?}"
+    );
 }
