@@ -1,5 +1,5 @@
 //! Mutated inputs through every reader and the commands behind them (issue 17): each stage's
-//! input (OBJ, network JSON, paths JSON, plan JSON, profile TOML, G-code) is made
+//! input (OBJ, binary STL, network JSON, paths JSON, plan JSON, profile TOML, G-code) is made
 //! from the cube, then mutated with a seeded generator (bit flips, cut-offs, repeated slices,
 //! numbers swapped for huge, tiny, negative or non-finite ones, control bytes). Every run must
 //! end within a bound with a documented exit code, no panic, a one-line escaped message on
@@ -156,7 +156,55 @@ fn stage_inputs(d: &Path) -> Vec<(&'static str, Vec<&'static str>, &'static str)
         }
     }
     fs::copy(d.join("programs/wire-01.gcode"), d.join("wire.gcode")).unwrap();
+    fs::write(
+        d.join("cube.stl"),
+        binary_stl(&fs::read_to_string(&cube).unwrap()),
+    )
+    .unwrap();
     vec![
+        (
+            "cube.stl",
+            vec!["generate", "IN", "-q", "-o", "out/net.json"],
+            "out",
+        ),
+        (
+            "plan.json",
+            vec![
+                "emit",
+                "IN",
+                "--profile",
+                "grbl",
+                "-q",
+                "-o",
+                "out/programs",
+            ],
+            "out",
+        ),
+        (
+            "grbl.toml",
+            vec![
+                "emit",
+                "plan.json",
+                "--profile",
+                "IN",
+                "-q",
+                "-o",
+                "out/programs",
+            ],
+            "out",
+        ),
+        (
+            "wire.gcode",
+            vec![
+                "stream",
+                "IN",
+                "--profile",
+                "grbl",
+                "--dry-run",
+                "--allow-collisions",
+            ],
+            "out",
+        ),
         (
             "cube.obj",
             vec!["generate", "IN", "-q", "-o", "out/net.json"],
@@ -219,6 +267,41 @@ fn stage_inputs(d: &Path) -> Vec<(&'static str, Vec<&'static str>, &'static str)
             "out",
         ),
     ]
+}
+
+/// A triangle OBJ (`v x y z`, `f a b c`) as binary STL: 80-byte header, u32 count, per
+/// triangle a zero normal, three f32 vertices and a u16 attribute.
+fn binary_stl(obj: &str) -> Vec<u8> {
+    let mut v: Vec<[f32; 3]> = Vec::new();
+    let mut tris: Vec<[usize; 3]> = Vec::new();
+    for l in obj.lines() {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        match w.first() {
+            Some(&"v") => v.push([1, 2, 3].map(|i| w[i].parse().unwrap())),
+            Some(&"f") => {
+                let idx: Vec<usize> = w[1..]
+                    .iter()
+                    .map(|t| t.split('/').next().unwrap().parse::<usize>().unwrap() - 1)
+                    .collect();
+                for k in 1..idx.len() - 1 {
+                    tris.push([idx[0], idx[k], idx[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut b = vec![0u8; 80];
+    b.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        b.extend_from_slice(&[0u8; 12]);
+        for &i in t {
+            for c in v[i] {
+                b.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        b.extend_from_slice(&[0u8; 2]);
+    }
+    b
 }
 
 /// The file's extension kept, so the format is read as the command would.

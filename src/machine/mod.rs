@@ -3,6 +3,7 @@
 
 pub mod coupon;
 pub mod dialect;
+mod load;
 pub mod profile;
 pub mod profile_edit;
 pub mod program;

@@ -10,7 +10,6 @@
 use crate::bend::body::Body;
 use crate::bend::limits::{MachineLimits, Springback};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// The bundled profiles: (name, TOML text), sorted by name.
 pub const BUNDLED: &[(&str, &str)] = &[
@@ -140,8 +139,8 @@ pub struct BendingSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "lowercase", deny_unknown_fields)]
 pub enum SpringbackSpec {
-    /// No springback.
-    None,
+    /// No springback (a struct variant, so that unknown keys beside `model` are refused).
+    None {},
     /// commanded = a·θ + b.
     Linear {
         /// Slope, in [1, 2].
@@ -160,7 +159,7 @@ impl SpringbackSpec {
     /// The model as the planner and simulator use it.
     pub fn model(&self) -> Springback {
         match self {
-            SpringbackSpec::None => Springback::None,
+            SpringbackSpec::None {} => Springback::None,
             SpringbackSpec::Linear { a, b } => Springback::Linear { a: *a, b: *b },
             SpringbackSpec::Table { points } => Springback::Table {
                 points: points.iter().map(|p| (p[0], p[1])).collect(),
@@ -179,7 +178,7 @@ impl SpringbackSpec {
                 .ok_or_else(|| format!("`{t}` is not a number"))
         };
         let spec = if s == "none" {
-            SpringbackSpec::None
+            SpringbackSpec::None {}
         } else if let Some(rest) = s.strip_prefix("linear:") {
             let parts: Vec<&str> = rest.split(',').collect();
             if parts.len() != 2 {
@@ -211,7 +210,7 @@ impl SpringbackSpec {
     /// Range checks; the error is (key, value, rule).
     fn check(&self, key: &str) -> Result<(), (String, String, String)> {
         match self {
-            SpringbackSpec::None => Ok(()),
+            SpringbackSpec::None {} => Ok(()),
             SpringbackSpec::Linear { a, b } => {
                 range(&format!("{key}.a"), *a, 1.0, 2.0)?;
                 range(&format!("{key}.b"), *b, 0.0, 20.0)
@@ -487,64 +486,7 @@ impl Firmware {
 }
 
 impl Profile {
-    /// Parse and validate a profile from TOML text; `source` names it in errors.
-    pub fn from_toml(text: &str, source: &str) -> Result<Profile, ProfileError> {
-        let p: Profile = toml::from_str(text).map_err(|e| {
-            // One line: "line N: <what>", the line found from the error's byte span.
-            let line = e
-                .span()
-                .map(|sp| text[..sp.start.min(text.len())].matches('\n').count() + 1);
-            let what = e.message().trim().replace('\n', " ");
-            let plain = line.and_then(|l| super::units::explain_type_error(text, l, &what));
-            ProfileError::Parse {
-                origin: source.to_string(),
-                message: match (plain, line) {
-                    (Some(m), _) => m,
-                    (None, Some(l)) => format!("line {l}: {what}"),
-                    (None, None) => what,
-                },
-            }
-        })?;
-        p.validate()
-            .map_err(|(key, value, rule)| ProfileError::Invalid {
-                origin: source.to_string(),
-                key,
-                value,
-                rule,
-            })?;
-        Ok(p)
-    }
-
-    /// Load a bundled profile by name, or a `.toml` file by path.
-    pub fn load(name_or_path: &str) -> Result<Profile, ProfileError> {
-        if let Some((name, text)) = BUNDLED.iter().find(|(n, _)| *n == name_or_path) {
-            return Profile::from_toml(text, name);
-        }
-        let path = Path::new(name_or_path);
-        if path.exists() || name_or_path.ends_with(".toml") {
-            let text = std::fs::read_to_string(path).map_err(|source| ProfileError::Io {
-                path: name_or_path.to_string(),
-                source,
-            })?;
-            return Profile::from_toml(&text, name_or_path);
-        }
-        Err(ProfileError::Unknown {
-            name: name_or_path.to_string(),
-            bundled: BUNDLED
-                .iter()
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", "),
-        })
-    }
-
-    /// Every bundled profile, parsed, in name order.
-    pub fn bundled() -> Vec<Profile> {
-        BUNDLED
-            .iter()
-            .map(|(n, t)| Profile::from_toml(t, n).expect("bundled profiles are valid"))
-            .collect()
-    }
+    // `from_toml`, `load` and `bundled` are in `super::load`: loading probes the dialect.
 
     /// The TOML text of a bundled profile (with its comments), if `name` is one.
     pub fn bundled_text(name: &str) -> Option<&'static str> {
@@ -654,6 +596,16 @@ impl Profile {
         positive("wire.stock_length_mm", w.stock_length_mm, 100_000.0)?;
         range("wire.grip_mm", w.grip_mm, 0.0, 1000.0)?;
         range("wire.tail_mm", w.tail_mm, 0.0, 1000.0)?;
+        if w.stock_length_mm <= w.grip_mm + w.tail_mm {
+            return Err((
+                "wire.stock_length_mm".into(),
+                fmt_num(w.stock_length_mm),
+                format!(
+                    "must be longer than wire.grip_mm + wire.tail_mm = {} (no wire is left to bend)",
+                    fmt_num(w.grip_mm + w.tail_mm)
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -833,6 +785,13 @@ impl Profile {
         }
         if let Some(m) = d.max_feed_move_mm {
             positive("dialect.max_feed_move_mm", m, 100_000.0)?;
+            if m < 1.0 {
+                return Err((
+                    "dialect.max_feed_move_mm".into(),
+                    fmt_num(m),
+                    "must be at least 1 mm (a feed is split into moves of at most this)".into(),
+                ));
+            }
         }
         if d.pause.is_empty() {
             return Err((
@@ -999,7 +958,7 @@ mod tests {
         );
         assert_eq!(
             SpringbackSpec::parse_override("none").unwrap(),
-            SpringbackSpec::None
+            SpringbackSpec::None {}
         );
         assert!(SpringbackSpec::parse_override("linear:0.5,0")
             .unwrap_err()

@@ -10,6 +10,7 @@ use crate::machine::profile::Profile;
 /// accepted by its own firmware rules, and that each template moves exactly its axis.
 /// The error is (key, value, rule), as in `Profile::validate`.
 pub fn check_profile(p: &Profile) -> Result<(), (String, String, String)> {
+    one_line_each(p)?;
     let mut parser = Parser::new(p);
     for (key, lines) in [
         ("dialect.header", &p.dialect.header),
@@ -87,6 +88,43 @@ pub fn check_profile(p: &Profile) -> Result<(), (String, String, String)> {
                 key.into(),
                 format!("\"{t}\""),
                 "after the header, must be a G1 move of this axis alone by {value} (an increment in relative mode)".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every fixed line and template is one line of printable characters: a newline would make
+/// one profile line two program lines, unchecked.
+fn one_line_each(p: &Profile) -> Result<(), (String, String, String)> {
+    let d = &p.dialect;
+    let fixed = [
+        ("dialect.header", &d.header),
+        ("dialect.park", &d.park),
+        ("dialect.pause", &d.pause),
+        ("dialect.footer", &d.footer),
+    ]
+    .into_iter()
+    .flat_map(|(key, lines)| {
+        lines
+            .iter()
+            .enumerate()
+            .map(move |(i, l)| (format!("{key}[{i}]"), l))
+    });
+    let templates = [
+        ("dialect.feed", &d.feed),
+        ("dialect.rotate", &d.rotate),
+        ("dialect.bend", &d.bend),
+        ("dialect.pin_return", &d.pin_return),
+    ]
+    .into_iter()
+    .filter_map(|(key, t)| t.as_ref().map(|t| (key.to_string(), t)));
+    for (key, l) in fixed.chain(templates) {
+        if l.chars().any(char::is_control) {
+            return Err((
+                key,
+                format!("{l:?}"),
+                "must be one line of printable characters (no newline or control character)".into(),
             ));
         }
     }
