@@ -1,11 +1,15 @@
 //! Mutated inputs through every reader and the commands behind them (issue 17): each stage's
-//! input (OBJ, binary STL, network JSON, paths JSON, plan JSON, profile TOML, G-code) is made
-//! from the cube, then mutated with a seeded generator (bit flips, cut-offs, repeated slices,
-//! numbers swapped for huge, tiny, negative or non-finite ones, control bytes). Every run must
-//! end within a bound with a documented exit code, no panic, a one-line escaped message on
-//! failure, no NaN in any output, and nothing left in its output folder after a failure.
+//! input (OBJ, binary STL, network JSON, paths JSON, plan JSON, profile TOML, G-code, a stream
+//! journal) is made from the cube, then mutated with a seeded generator (bit flips, cut-offs,
+//! repeated slices, numbers swapped for huge, tiny, negative or non-finite ones, control bytes).
+//! Every run must end within a bound with a documented exit code (0-5), no panic or abort, a
+//! one-line message without control characters on failure, no NaN/inf in what it prints or
+//! writes, nothing new beside its inputs, and nothing in its output folder after a failure.
+//! All cases run; the test prints the count of cases and of each kind of breakage, then fails
+//! if any.
 //!
-//! `WIREART_MUTATIONS=N` sets the cases per input (default 25; CI runs the default).
+//! `WIREART_MUTATIONS=N` sets the cases per input (default 25, 12 inputs: 300 cases; CI runs
+//! the default; `WIREART_MUTATIONS=500` runs 6,000 locally).
 
 mod common;
 
@@ -13,6 +17,7 @@ use common::{model, stderr};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::fs;
+use std::io::Read;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -91,30 +96,54 @@ fn swap_number(b: &mut Vec<u8>, rng: &mut ChaCha8Rng) {
     b.splice(i..j, n.bytes());
 }
 
-/// Run `wireart args` in `dir` with a time bound; the exit code and stderr.
-fn run_bounded(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
+/// How one run ended: its exit code (None when killed by a signal or past the bound), what it
+/// printed, and whether it ran past [`BOUND`].
+struct Ended {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+    hung: bool,
+}
+
+/// Run `wireart args` in `dir` with a time bound (killed past it).
+fn run_bounded(dir: &Path, args: &[&str]) -> Ended {
     let mut child = common::bin()
         .args(args)
         .current_dir(dir)
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("run wireart");
-    let start = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            let out = child.wait_with_output().unwrap();
-            return (
-                status.code(),
-                String::from_utf8_lossy(&out.stderr).into_owned(),
-            );
+    // Read both pipes on threads so that a chatty run cannot block on a full pipe.
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let read = |r: &mut dyn Read| {
+        let mut b = Vec::new();
+        let _ = r.read_to_end(&mut b);
+        String::from_utf8_lossy(&b).into_owned()
+    };
+    std::thread::scope(|sc| {
+        let o = sc.spawn(|| read(&mut out));
+        let e = sc.spawn(|| read(&mut err));
+        let start = Instant::now();
+        let (code, hung) = loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                break (status.code(), false);
+            }
+            if start.elapsed() > BOUND {
+                let _ = child.kill();
+                let _ = child.wait();
+                break (None, true);
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        };
+        Ended {
+            code,
+            stdout: o.join().unwrap(),
+            stderr: e.join().unwrap(),
+            hung,
         }
-        if start.elapsed() > BOUND {
-            let _ = child.kill();
-            panic!("{args:?} ran past {BOUND:?} in {}", dir.display());
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    })
 }
 
 /// The stage inputs made from the cube in `d`: (file, the command reading it, its output).
@@ -156,6 +185,7 @@ fn stage_inputs(d: &Path) -> Vec<(&'static str, Vec<&'static str>, &'static str)
         }
     }
     fs::copy(d.join("programs/wire-01.gcode"), d.join("wire.gcode")).unwrap();
+    fs::write(d.join("wire.journal"), journal_of(&d.join("wire.gcode"))).unwrap();
     fs::write(
         d.join("cube.stl"),
         binary_stl(&fs::read_to_string(&cube).unwrap()),
@@ -202,6 +232,20 @@ fn stage_inputs(d: &Path) -> Vec<(&'static str, Vec<&'static str>, &'static str)
                 "grbl",
                 "--dry-run",
                 "--allow-collisions",
+            ],
+            "out",
+        ),
+        (
+            "wire.journal",
+            vec![
+                "stream",
+                "--resume",
+                "IN",
+                "--profile",
+                "grbl",
+                "--dry-run",
+                "--allow-collisions",
+                "--json",
             ],
             "out",
         ),
@@ -269,6 +313,28 @@ fn stage_inputs(d: &Path) -> Vec<(&'static str, Vec<&'static str>, &'static str)
     ]
 }
 
+/// A stream journal of `program` (format in `machine::serial::journal`) as an interrupted job
+/// leaves it: the header, the machine's origin, four motions sent and done, a fifth in doubt.
+fn journal_of(program: &Path) -> String {
+    use wireart::machine::serial::journal::{Header, ProgramRef, VERSION};
+    let text = fs::read_to_string(program).unwrap();
+    let header = Header {
+        wireart_journal: VERSION,
+        protocol: "grbl".into(),
+        profile: "grbl".into(),
+        programs: vec![ProgramRef::of("wire.gcode", &text)],
+    };
+    let mut j = serde_json::to_string(&header).unwrap() + "\n";
+    j += "{\"origin\":{\"firmware\":[0.0,0.0,0.0],\"program\":[0.0,0.0,0.0]}}\n";
+    for i in 0..4 {
+        j += &format!(
+            "{{\"sent\":{i}}}\n{{\"done\":{i},\"p\":0,\"l\":{}}}\n",
+            9 + i
+        );
+    }
+    j + "{\"sent\":4}\n"
+}
+
 /// A triangle OBJ (`v x y z`, `f a b c`) as binary STL: 80-byte header, u32 count, per
 /// triangle a zero normal, three f32 vertices and a u16 attribute.
 fn binary_stl(obj: &str) -> Vec<u8> {
@@ -312,40 +378,135 @@ fn mutant_name(file: &str, k: usize) -> String {
     }
 }
 
-/// What a failed or finished case must leave: a documented code, no panic, one escaped line,
-/// no NaN in outputs, nothing in `out/` after a failure.
-fn check_case(d: &Path, args: &[&str], code: Option<i32>, err: &str) {
-    assert!(
-        matches!(code, Some(0..=5)),
-        "{args:?}: exit {code:?}: {err}"
-    );
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
+/// The ways a case can go wrong, as the issue counts them.
+const CLASSES: [&str; 7] = [
+    "panic",
+    "abort",
+    "hang",
+    "undocumented exit",
+    "NaN/inf output",
+    "leftover",
+    "message",
+];
+
+/// A `nan` or `inf` standing as a number in `text` (not inside a word such as "info"), after
+/// dropping G-code comments, which may quote the mutated profile's free text.
+fn has_non_finite(text: &str) -> bool {
+    let lower = text.to_lowercase();
+    lower.lines().any(|line| {
+        let code = line.split(';').next().unwrap_or("");
+        let code: String = code
+            .split('(')
+            .enumerate()
+            .map(|(i, part)| {
+                if i == 0 {
+                    part
+                } else {
+                    part.split_once(')').map_or("", |p| p.1)
+                }
+            })
+            .collect();
+        let b = code.as_bytes();
+        ["nan", "inf"].iter().any(|w| {
+            code.match_indices(w).any(|(i, _)| {
+                let before = i.checked_sub(1).map(|j| b[j]);
+                let after = b.get(i + 3).copied();
+                // A word such as "info" or "nan" inside a name does not count; `XNaN` (an axis
+                // word) and `=inf`, `"inf"`, ` inf` do.
+                let free_before = match before {
+                    None => true,
+                    Some(c) if !c.is_ascii_alphabetic() => true,
+                    Some(c) => {
+                        b"xyzef".contains(&c)
+                            && i.checked_sub(2).is_none_or(|j| !b[j].is_ascii_alphabetic())
+                    }
+                };
+                free_before && after.is_none_or(|c| !c.is_ascii_alphabetic())
+            })
+        })
+    })
+}
+
+/// What a failed or finished case must leave: a documented code, no panic, one escaped line on
+/// failure, no NaN/inf in what it printed or wrote, nothing new in `d` and nothing in `out/`
+/// after a failure. The classes it broke, with what was seen.
+fn check_case(
+    d: &Path,
+    before: &[String],
+    args: &[&str],
+    run: &Ended,
+) -> Vec<(&'static str, String)> {
+    let mut bad = Vec::new();
+    let err = &run.stderr;
+    if run.hung {
+        bad.push(("hang", format!("ran past {BOUND:?}")));
+    } else if err.contains("panicked") {
+        bad.push(("panic", err.clone()));
+    } else if run.code.is_none() {
+        bad.push(("abort", err.clone()));
+    } else if !matches!(run.code, Some(0..=5)) {
+        bad.push(("undocumented exit", format!("{:?}: {err}", run.code)));
+    }
     let out = d.join("out");
-    if code != Some(0) {
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err:?}");
-        assert!(
-            !err.contains('\0') && !err.contains('\u{1b}'),
-            "{args:?}: {err:?}"
-        );
+    let mut printed = run.stdout.clone();
+    if run.code == Some(0) {
+        printed += err;
+    } else if !run.hung {
+        if err.trim_end().lines().count() != 1 || err.trim_end().chars().any(char::is_control) {
+            bad.push(("message", format!("{err:?}")));
+        }
         // `simulate` writes the formed wire and its report when a check fails (exit 3), so
         // that the failure can be looked at; every other failure writes nothing.
-        if !(code == Some(3) && args[0] == "simulate") {
-            let left: Vec<_> = fs::read_dir(&out).unwrap().collect();
-            assert!(left.is_empty(), "{args:?} failed and left {left:?}");
-        }
-    } else {
-        for e in fs::read_dir(&out).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_file() {
-                let text = String::from_utf8_lossy(&fs::read(&p).unwrap()).to_lowercase();
-                assert!(
-                    !text.contains("nan") && !text.contains("inf "),
-                    "{args:?}: {} holds NaN/inf",
-                    p.display()
-                );
-            }
+        let left: Vec<_> =
+            fs::read_dir(&out).map_or(vec![], |r| r.flatten().map(|e| e.path()).collect());
+        let kept_for_looking = run.code == Some(3) && args[0] == "simulate";
+        if !left.is_empty() && !kept_for_looking {
+            bad.push(("leftover", format!("{left:?}")));
         }
     }
+    let new: Vec<String> = listing(d)
+        .into_iter()
+        .filter(|n| !before.contains(n))
+        .collect();
+    if !new.is_empty() {
+        bad.push(("leftover", format!("beside the inputs: {new:?}")));
+    }
+    if has_non_finite(&printed) {
+        bad.push(("NaN/inf output", format!("printed {printed:?}")));
+    }
+    for p in files_under(&out) {
+        let text = String::from_utf8_lossy(&fs::read(&p).unwrap()).into_owned();
+        if has_non_finite(&text) {
+            bad.push(("NaN/inf output", p.display().to_string()));
+        }
+    }
+    bad
+}
+
+/// The names in `d` (not recursive).
+fn listing(d: &Path) -> Vec<String> {
+    fs::read_dir(d)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect()
+}
+
+/// Every file under `d`, recursively.
+fn files_under(d: &Path) -> Vec<std::path::PathBuf> {
+    let Ok(rd) = fs::read_dir(d) else {
+        return vec![];
+    };
+    rd.flatten()
+        .flat_map(|e| {
+            let p = e.path();
+            if p.is_dir() {
+                files_under(&p)
+            } else {
+                vec![p]
+            }
+        })
+        .collect()
 }
 
 /// Copy the case about to run to `target/mutated-inputs/last-<name>` so that a failure leaves
@@ -368,23 +529,64 @@ fn mutated_inputs_end_cleanly() {
     let inputs = stage_inputs(d);
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     let mut runs = 0;
+    let mut broken: Vec<(&str, String)> = Vec::new();
     for (file, args, _) in &inputs {
         let seed = fs::read(d.join(file)).unwrap();
         for k in 0..cases {
             let name = mutant_name(file, k);
-            fs::write(d.join(&name), mutate(&seed, &mut rng)).unwrap();
             let _ = fs::remove_dir_all(d.join("out"));
             fs::create_dir(d.join("out")).unwrap();
+            fs::write(d.join(&name), mutate(&seed, &mut rng)).unwrap();
+            let before = listing(d);
             let args: Vec<&str> = args
                 .iter()
                 .map(|a| if *a == "IN" { name.as_str() } else { a })
                 .collect();
             keep_for_reproduction(d, &name);
-            let (code, err) = run_bounded(d, &args);
-            check_case(d, &args, code, &err);
+            let run = run_bounded(d, &args);
+            for (class, what) in check_case(d, &before, &args, &run) {
+                broken.push((class, format!("{args:?}: {what}")));
+            }
             fs::remove_file(d.join(&name)).unwrap();
             runs += 1;
         }
     }
+    let counts: Vec<String> = CLASSES
+        .iter()
+        .map(|c| format!("{} {c}", broken.iter().filter(|b| b.0 == *c).count()))
+        .collect();
+    eprintln!(
+        "mutated inputs: {runs} cases ({} inputs x {cases}): {}",
+        inputs.len(),
+        counts.join(", ")
+    );
     assert_eq!(runs, cases * inputs.len());
+    assert!(
+        broken.is_empty(),
+        "{} broken: {:#?}",
+        broken.len(),
+        &broken[..broken.len().min(20)]
+    );
+}
+
+#[test]
+fn non_finite_numbers_are_told_from_words() {
+    for t in [
+        "G1 XNaN F100",
+        "deviation inf mm",
+        "\"a\": inf,",
+        "x = -inf",
+        "v NaN 0 0",
+    ] {
+        assert!(has_non_finite(t), "{t}");
+    }
+    for t in [
+        "info: 3 wires",
+        "(profile grbl: 1.00 mm steel inf)",
+        "; nan here is a comment",
+        "finance",
+        "G1 X1.000 F2000",
+    ] {
+        assert!(!has_non_finite(t), "{t}");
+    }
 }

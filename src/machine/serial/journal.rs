@@ -289,7 +289,7 @@ impl Loaded {
         }
         if let Some(i) = e.done {
             self.done.push(i);
-            self.frontier = self.frontier.max(i + 1);
+            self.frontier = self.frontier.max(i.saturating_add(1));
             if self.doubt == Some(i) {
                 self.doubt = None;
             }
