@@ -275,11 +275,25 @@ fn check_max_length(l: f64, total: f64) -> Result<(), PathError> {
             "--max-length {} would cut the network ({} units of curve) into over {MAX_PIECES} \
              pieces; give a length of at least {}",
             crate::geom::compact(l),
-            crate::geom::compact(total),
-            crate::geom::compact(total / MAX_PIECES)
+            four_digits(total, f64::round),
+            four_digits(total / MAX_PIECES, f64::ceil)
         )));
     }
     Ok(())
+}
+
+/// `x` (> 0) to four significant digits, rounded by `round` (`f64::ceil` for a least value that
+/// must itself pass): `x = m·10^e` with `e = ⌊log10 x⌋`, kept as `round(x·10^(3−e))·10^(e−3)`
+/// and printed with `3 − e` decimals (plain for 1e-4 ≤ x < 1e9, else as `d.ddde±n`).
+fn four_digits(x: f64, round: fn(f64) -> f64) -> String {
+    let e = x.abs().log10().floor() as i32;
+    let scale = 10f64.powi(3 - e);
+    let v = round(x * scale) / scale;
+    if (-4..9).contains(&e) {
+        format!("{v:.*}", (3 - e).max(0) as usize)
+    } else {
+        format!("{v:.3e}")
+    }
 }
 
 /// Split `net` into the fewest continuous paths that use every curve once.

@@ -502,3 +502,16 @@ fn milp_model_has_only_allowed_arcs() {
     assert_eq!(sizes[0].arcs, 48 + 24 + 48);
     assert_eq!(sizes[0].orders, 24);
 }
+
+#[test]
+fn a_too_short_max_length_is_refused_with_rounded_numbers() {
+    let e = super::check_max_length(1e-9, 46.31196980322941)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("(46.31 units of curve)"), "{e}");
+    // The least length is rounded up, so that it passes the check itself.
+    assert!(e.contains("at least 0.004632"), "{e}");
+    assert!(super::check_max_length(0.004632, 46.31196980322941).is_ok());
+    let e = super::check_max_length(1e-9, 1e-3).unwrap_err().to_string();
+    assert!(e.contains("at least 1.000e-7"), "{e}");
+}
