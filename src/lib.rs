@@ -130,6 +130,7 @@
 //!     max_length: None,
 //!     plan: Default::default(),
 //!     eval: Default::default(),
+//!     paper: wireart::sheet::Paper::A4,
 //! };
 //! let made = kit::make(&mesh, &opts, &wireart::progress::NoProgress)?;
 //! made.write(wireart::output::OutputDir::create("kit".as_ref(), false)?)?;

@@ -28,6 +28,7 @@ fn options(name: &str, method: &str, profile: &Profile) -> KitOptions {
         profile: profile.clone(),
         paths: Default::default(),
         max_length: None,
+        paper: wireart::sheet::Paper::A4,
         plan: PlanOptions {
             allow_violations: true,
             ..Default::default()

@@ -248,7 +248,7 @@ mod table {
     impl Classify for SheetError {
         fn exit(&self) -> Exit {
             match self {
-                SheetError::Render { .. } => Exit::Check,
+                SheetError::Render { .. } | SheetError::Pdf { .. } => Exit::Check,
                 _ => Exit::Input,
             }
         }

@@ -41,6 +41,9 @@ pub struct Args {
     /// Output directory (refused when it exists, unless --force).
     #[arg(short, long, value_name = "DIR", default_value = "wireart-out")]
     pub output: PathBuf,
+    /// Paper of the assembly sheets (sheets/ and sheets.pdf): a4 or letter.
+    #[arg(long, default_value = "a4", value_parser = super::sheet::parse_paper)]
+    pub paper: wireart::sheet::Paper,
     /// Print the kit's report (as in report.json) and the stage times as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -86,6 +89,7 @@ fn options(args: &Args, profile: Profile, model_name: &str) -> anyhow::Result<Ki
         max_length: args.paths.max_length()?,
         plan: args.plan.options(&args.size),
         eval: Default::default(),
+        paper: args.paper,
     })
 }
 

@@ -30,12 +30,17 @@ pub struct Args {
     /// Also write a PNG of every page (150 dpi), to check the pages on screen.
     #[arg(long)]
     pub png: bool,
+    /// Also write every page into one PDF, sheets.pdf, each page exactly the paper's size
+    /// (print it at "actual size" and the 50 mm check bar measures 50 mm).
+    #[arg(long)]
+    pub pdf: bool,
     /// Output directory (created whole, or not at all; --force replaces it).
     #[arg(short, long, value_name = "DIR")]
     pub output: PathBuf,
 }
 
-fn parse_paper(s: &str) -> Result<Paper, String> {
+/// `--paper`: a4 or letter.
+pub fn parse_paper(s: &str) -> Result<Paper, String> {
     Paper::parse(s).ok_or_else(|| format!("unknown paper '{s}'; use a4 or letter"))
 }
 
@@ -90,6 +95,11 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
                 .with_context(|| format!("{}: cannot write", png.display()))
                 .exit_code(Exit::Output)?;
         }
+    }
+    if args.pdf {
+        let svgs: Vec<String> = pages.iter().map(|p| p.svg.clone()).collect();
+        let bytes = wireart::sheet::pdf::to_pdf(&svgs, true).classified()?;
+        wireart::output::write_atomic(&dir.path().join("sheets.pdf"), &bytes, true)?;
     }
     let dest = dir.commit()?;
     if !ctx.quiet {

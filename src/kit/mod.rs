@@ -29,7 +29,7 @@ use crate::paths::{self, Length, PathError, PathOptions, PathSet};
 use crate::progress::Progress;
 use crate::sheet::preview::{preview_svg, Scene};
 use crate::sheet::tubes::{tube_mesh, TubeOptions};
-use crate::sheet::{png, sheets, SheetError, SheetOptions, SheetPage};
+use crate::sheet::{pdf, png, sheets, Paper, SheetError, SheetOptions, SheetPage};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -70,6 +70,8 @@ pub struct KitOptions {
     pub plan: PlanOptions,
     /// Options of the silhouette evaluation.
     pub eval: EvalOptions,
+    /// Paper of the assembly sheets (`sheets/*.svg` and `sheets.pdf`).
+    pub paper: Paper,
 }
 
 /// A failed stage of [`make`] or of [`Kit::write`].
@@ -151,6 +153,8 @@ pub struct Kit {
     pub simulation: Simulation,
     /// Assembly sheet pages.
     pub sheets: Vec<SheetPage>,
+    /// The same pages as one PDF document (`sheets.pdf`), each page exactly the paper's size.
+    pub sheets_pdf: Vec<u8>,
     /// The preview drawing.
     pub preview_svg: String,
     /// The preview as a PNG image.
@@ -210,7 +214,9 @@ pub fn make(mesh: &Mesh, opts: &KitOptions, progress: &dyn Progress) -> Result<K
     timer.lap("plan");
     let programs = programs(&plan, &opts.profile)?;
     timer.lap("emit+simulate");
-    let sheets = sheets(&plan, &sheet_options(&opts.profile))?;
+    let sheets = sheets(&plan, &sheet_options(&opts.profile, opts.paper))?;
+    let pages: Vec<String> = sheets.iter().map(|p| p.svg.clone()).collect();
+    let sheets_pdf = pdf::to_pdf(&pages, true)?;
     let preview_svg = preview_svg(&scene(mesh, &plan, &opts.model_name), &Default::default())?;
     let preview_png = png::render(&preview_svg, 1200)?.png().to_vec();
     let tubes_obj = tubes(&plan, &opts.profile);
@@ -227,6 +233,7 @@ pub fn make(mesh: &Mesh, opts: &KitOptions, progress: &dyn Progress) -> Result<K
         programs,
         simulation,
         sheets,
+        sheets_pdf,
         preview_svg,
         preview_png,
         tubes_obj,
@@ -298,8 +305,9 @@ fn programs(plan: &BendPlan, profile: &Profile) -> Result<Vec<WireProgram>, KitE
 }
 
 /// Sheets labelled with the profile's wire.
-fn sheet_options(profile: &Profile) -> SheetOptions {
+fn sheet_options(profile: &Profile, paper: Paper) -> SheetOptions {
     SheetOptions {
+        paper,
         source_name: "plan.json".into(),
         wire_diameter_mm: Some(profile.wire.diameter_mm),
         material: Some(profile.wire.material.clone()),
@@ -352,6 +360,7 @@ impl Kit {
         }
         put("simulation.json", pretty(&self.simulation).as_bytes())?;
         self.write_sheets(&dir)?;
+        put("sheets.pdf", &self.sheets_pdf)?;
         put("preview.svg", self.preview_svg.as_bytes())?;
         put("preview.png", &self.preview_png)?;
         put("tubes.obj", self.tubes_obj.as_bytes())?;

@@ -4,6 +4,7 @@
 //!   (`overview`), per wire a page with views, bend table and junction labels (`wire`,
 //!   continued over pages by `table`), and for a planar wire a full-size drawing to bend over
 //!   ([`flat`], tiled with alignment marks).
+//! * [`pdf`]: the pages as one PDF document, each page exactly its paper size.
 //! * [`preview`]: front, side, top and isometric views of polylines (SVG; PNG via [`png`]).
 //! * [`tubes`]: a tube mesh (spheres, cylinders, end tori) of polylines, as OBJ.
 
@@ -11,6 +12,7 @@ pub mod flat;
 pub mod labels;
 pub(crate) mod overview;
 pub mod page;
+pub mod pdf;
 pub mod png;
 pub mod preview;
 pub(crate) mod table;
@@ -54,6 +56,12 @@ pub enum SheetError {
     #[error("cannot render the SVG to PNG: {msg}")]
     Render {
         /// The renderer's message.
+        msg: String,
+    },
+    /// The SVG to PDF conversion failed.
+    #[error("cannot convert the sheets to PDF: {msg}")]
+    Pdf {
+        /// The converter's message.
         msg: String,
     },
 }

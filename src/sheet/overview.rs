@@ -177,6 +177,7 @@ pub fn overview_pages(plan: &BendPlan, jn: &Junctions, opts: &SheetOptions) -> V
         let n = table::draw(&mut page, rect, &cols, &cells[next..]);
         colour_swatches(&mut page, rect, next, n, plan.wires.len());
         next += n;
+        super::page::check_bar(&mut page);
         out.push(page.finish());
         if n == 0 {
             break;

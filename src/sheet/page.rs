@@ -335,6 +335,30 @@ pub fn scale_bar(page: &mut Page, x: f64, y: f64, len_mm: f64, label: &str) -> R
     Rect::new(x, y - 2.0, len_mm.max(t.w), t.bottom() - (y - 2.0))
 }
 
+/// Length of the check bar every page carries, mm.
+pub const CHECK_BAR_MM: f64 = 50.0;
+
+/// The 50 mm check bar in the bottom margin of a page that has no other (the bend-over
+/// drawings carry theirs in the footer): printed at the wrong scale, it is not 50 mm long.
+pub fn check_bar(page: &mut Page) {
+    let (x, y) = (10.0, page.h - 6.0);
+    page.add(
+        Rectangle::new()
+            .set("x", num(x))
+            .set("y", num(y - 1.5))
+            .set("width", num(CHECK_BAR_MM))
+            .set("height", 1.5)
+            .set("fill", "black"),
+    );
+    page.text(
+        x + CHECK_BAR_MM + 3.0,
+        y,
+        2.5,
+        Anchor::Start,
+        "50 mm: check the printer's scaling (print at actual size, 100 %)",
+    );
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -53,13 +53,18 @@ impl Image {
     }
 }
 
-/// Render SVG text to an image `width_px` wide (the height follows the aspect ratio).
-pub fn render(svg: &str, width_px: u32) -> Result<Image, SheetError> {
-    let opt = usvg::Options {
+/// The usvg options every page is read with: the compiled-in font only (for PNG and PDF).
+pub(crate) fn usvg_options() -> usvg::Options<'static> {
+    usvg::Options {
         fontdb: fontdb(),
         font_family: super::page::FONT.to_string(),
         ..Default::default()
-    };
+    }
+}
+
+/// Render SVG text to an image `width_px` wide (the height follows the aspect ratio).
+pub fn render(svg: &str, width_px: u32) -> Result<Image, SheetError> {
+    let opt = usvg_options();
     let tree =
         usvg::Tree::from_str(svg, &opt).map_err(|e| SheetError::Render { msg: e.to_string() })?;
     let size = tree.size();

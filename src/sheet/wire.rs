@@ -201,6 +201,7 @@ pub fn wire_pages(plan: &BendPlan, i: usize, jn: &Junctions, opts: &SheetOptions
     };
     let mut next = 0;
     columns(&mut page, table_top, &mut next);
+    super::page::check_bar(&mut page);
     out.push(page.finish());
     let mut pg = 1;
     while next < cells.len() {
@@ -208,6 +209,7 @@ pub fn wire_pages(plan: &BendPlan, i: usize, jn: &Junctions, opts: &SheetOptions
         let mut page = Page::new(opts.paper);
         header(&mut page, plan, i, opts, pg, pages_n);
         columns(&mut page, cont_top, &mut next);
+        super::page::check_bar(&mut page);
         out.push(page.finish());
     }
     out
