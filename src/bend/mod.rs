@@ -9,10 +9,12 @@ pub(crate) mod developed;
 pub(crate) mod discretize;
 pub(crate) mod error;
 pub mod frame;
+pub mod hand_roll;
 pub(crate) mod limits;
 pub mod plan;
 pub(crate) mod planner;
 pub(crate) mod rounding;
+pub mod springback_fit;
 pub(crate) mod steps;
 
 pub use body::{Body, Shape};

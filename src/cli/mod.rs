@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod calibrate;
 mod completions;
 mod emit;
 mod eval;
@@ -85,6 +86,8 @@ enum Command {
     Eval(eval::Args),
     /// From a model to a fabrication kit in one command.
     Make(make::Args),
+    /// Measure a machine's springback with a test coupon and write a fitted profile.
+    Calibrate(calibrate::Args),
     /// Print the shell completion script (bash, zsh, fish, powershell).
     Completions(completions::Args),
     /// Print the manual page (roff), or write one page per subcommand with -o DIR.
@@ -148,6 +151,7 @@ pub fn main() -> ExitCode {
         Command::Tubes(a) => tubes::run(a, ctx),
         Command::Eval(a) => eval::run(a, ctx),
         Command::Make(a) => make::run(a, ctx),
+        Command::Calibrate(a) => calibrate::run(a, ctx),
         Command::Completions(a) => completions::run(a, ctx),
         Command::Manpage(a) => manpage::run(a, ctx),
     };

@@ -78,8 +78,16 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
             || args.plan.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         ),
+        hand_rolls: profile.as_ref().is_some_and(|p| p.axes.manual_roll),
     };
     let pages = sheets(&plan, &opts).classified()?;
+    // The PDF is made before anything is written: a conversion error leaves no folder.
+    let pdf = if args.pdf {
+        let svgs = pages.iter().map(|p| p.svg.as_str());
+        Some(wireart::sheet::pdf::to_pdf(svgs, true).classified()?)
+    } else {
+        None
+    };
     let dir = OutputDir::create(&args.output, ctx.force)?;
     for p in &pages {
         let path = dir.path().join(&p.file_name);
@@ -96,18 +104,21 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
                 .exit_code(Exit::Output)?;
         }
     }
-    if args.pdf {
-        let svgs: Vec<String> = pages.iter().map(|p| p.svg.clone()).collect();
-        let bytes = wireart::sheet::pdf::to_pdf(&svgs, true).classified()?;
-        wireart::output::write_atomic(&dir.path().join("sheets.pdf"), &bytes, true)?;
+    if let Some(bytes) = &pdf {
+        wireart::output::write_atomic(&dir.path().join("sheets.pdf"), bytes, true)?;
     }
     let dest = dir.commit()?;
     if !ctx.quiet {
         println!(
-            "wrote {} pages for {} wires to {}",
+            "wrote {} pages for {} wires to {}{}",
             pages.len(),
             plan.wires.len(),
-            dest.display()
+            dest.display(),
+            if pdf.is_some() {
+                " (and sheets.pdf)"
+            } else {
+                ""
+            }
         );
     }
     Ok(())

@@ -20,13 +20,16 @@ const PT_PER_PX: f32 = 72.0 / 96.0;
 
 /// One PDF document of `pages` (SVG text, in order); `compress` deflates the content streams
 /// (off only for tests that read them).
-pub fn to_pdf(pages: &[String], compress: bool) -> Result<Vec<u8>, SheetError> {
+pub fn to_pdf<'a>(
+    pages: impl IntoIterator<Item = &'a str>,
+    compress: bool,
+) -> Result<Vec<u8>, SheetError> {
     let bad = |msg: String| SheetError::Pdf { msg };
     let mut alloc = Ref::new(1);
     let catalog = alloc.bump();
     let tree_id = alloc.bump();
     let mut pdf = Pdf::new();
-    let mut kids = Vec::with_capacity(pages.len());
+    let mut kids = Vec::new();
     let options = super::png::usvg_options();
     for svg in pages {
         // 1. The page as a usvg tree, and its size in points.

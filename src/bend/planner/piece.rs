@@ -11,7 +11,7 @@ use crate::bend::developed::Developed;
 use crate::bend::discretize::{
     arclength, dedup_map, discretize, discretize_smoothed, Cause, Discretized, Params,
 };
-use crate::bend::frame::{arc_length, normalize_deg};
+use crate::bend::frame::{developed_length, normalize_deg};
 use crate::bend::limits::MachineLimits;
 use crate::bend::plan::{round_to, Joint, StartFrame, Step, WirePlan};
 use crate::bend::rounding::PAST_DIE;
@@ -116,7 +116,7 @@ fn planar_target(
                 format!(
                     "the wire is not planar (a point is {off:.3} mm off its best-fit plane, \
                      tolerance {tol:.3} mm) and machine '{}' cannot rotate the wire; use a \
-                     profile with a roll axis",
+                     profile with a roll axis, or set axes.manual_roll = true to turn it by hand",
                     lim.profile
                 ),
             ));
@@ -335,11 +335,7 @@ fn lengths(
     deviation: f64,
     violations: &mut Violations,
 ) -> Lengths {
-    let r = lim.die_radius_mm;
-    let developed: f64 = st
-        .iter()
-        .map(|s| s.feed_mm + arc_length(r, s.bend_deg.to_radians()))
-        .sum();
+    let developed = developed_length(st, lim.die_radius_mm);
     let cut = developed + lim.grip_mm + lim.tail_mm;
     if cut > lim.stock_length_mm {
         violations.push((
