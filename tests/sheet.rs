@@ -280,7 +280,9 @@ fn a_200_bend_table_continues_over_pages() {
     let ps = pages(&out);
     let wire_pages: Vec<&(String, String)> = ps
         .iter()
-        .filter(|(n, _)| n.starts_with("wire-01-") && !n.contains("flat"))
+        .filter(|(n, _)| {
+            n.starts_with("wire-01-") && !n.contains("flat") && !n.contains("template")
+        })
         .collect();
     assert!(
         wire_pages.len() >= 2,

@@ -79,6 +79,9 @@ pub struct FlatBend {
     pub ends: [[f64; 2]; 2],
     /// Die centre.
     pub centre: [f64; 2],
+    /// Height of the wire above the paper at this bend, mm (a 3D wire's template, see
+    /// [`super::projected`]); `None` on a planar wire's drawing.
+    pub height_mm: Option<f64>,
 }
 
 /// A planar wire laid flat, in mm, y up.
@@ -92,6 +95,9 @@ pub struct FlatWire {
     pub corners: Vec<[f64; 2]>,
     /// Die radius.
     pub radius: f64,
+    /// For a 3D wire's template (projected on its best-fit plane): the largest height of the
+    /// wire above the paper, mm. `None` for a planar wire, drawn exactly as it lies.
+    pub lift_mm: Option<f64>,
 }
 
 fn add(p: [f64; 2], v: [f64; 2], s: f64) -> [f64; 2] {
@@ -152,6 +158,7 @@ impl FlatWire {
                 },
                 ends: [p, end],
                 centre,
+                height_mm: None,
             });
             p = end;
             h += theta;
@@ -162,6 +169,7 @@ impl FlatWire {
             bends,
             corners,
             radius: r,
+            lift_mm: None,
         })
     }
 
@@ -205,10 +213,12 @@ impl FlatWire {
                     outward: rot(b.outward),
                     ends: [rot(b.ends[0]), rot(b.ends[1])],
                     centre: rot(b.centre),
+                    height_mm: b.height_mm,
                 })
                 .collect(),
             corners: self.corners.iter().map(|&p| rot(p)).collect(),
             radius: self.radius,
+            lift_mm: self.lift_mm,
         }
     }
 
@@ -511,7 +521,11 @@ impl Tiling<'_> {
             );
         }
         self.tile_labels(&mut page, [dx, dy]);
-        footer(&mut page, self.paper, scale, fw.radius);
+        if let Some(lift) = fw.lift_mm {
+            template_footer(&mut page, self.paper, scale, lift);
+        } else {
+            footer(&mut page, self.paper, scale, fw.radius);
+        }
         page.finish()
     }
 
@@ -549,6 +563,7 @@ impl Tiling<'_> {
                     bends: vec![],
                     corners: vec![arc_start(s)],
                     radius: fw.radius,
+                    lift_mm: None,
                 };
                 g = g.add(
                     Path::new()
@@ -712,6 +727,30 @@ fn cross(page: &mut Page, window: Rect, p: [f64; 2], d: [f64; 2]) {
     );
 }
 
+/// A height above the paper as printed: to the nearest 0.5 mm, what a ruler reads and well
+/// inside the wire's forming tolerance (the rounding is at most 0.25 mm).
+pub fn round_height(h: f64) -> f64 {
+    let r = (h * 2.0).round() / 2.0;
+    if r == 0.0 {
+        0.0 // no "-0"
+    } else {
+        r
+    }
+}
+
+/// The name of the tile at `row`, `col` (0-based): the row's letter and the column's number,
+/// "A1", "A2", …, "B1", … (rows past Z go on "AA", "AB", …).
+pub fn tile_name(row: usize, col: usize) -> String {
+    let mut letters = String::new();
+    let mut r = row + 1;
+    while r > 0 {
+        r -= 1;
+        letters.insert(0, (b'A' + (r % 26) as u8) as char);
+        r /= 26;
+    }
+    format!("{letters}{}", col + 1)
+}
+
 /// Place bend numbers, start/end words and junction letters once, in whole-drawing page mm.
 fn place_labels(fw: &FlatWire, info: &FlatInfo, m: Map, bounds: Rect) -> Vec<Label> {
     let mut placer = Placer::new(bounds);
@@ -766,7 +805,10 @@ fn place_labels(fw: &FlatWire, info: &FlatInfo, m: Map, bounds: Rect) -> Vec<Lab
         });
     }
     for b in &fw.bends {
-        let t = b.step.to_string();
+        let t = match b.height_mm {
+            Some(h) => format!("{} h{}", b.step, num(round_height(h))),
+            None => b.step.to_string(),
+        };
         // Prefer the outside of the bend: start from a point pushed outwards.
         let p = m.p(add(b.mid, b.outward, 3.0 / m.s));
         if let Some((a, _)) = placer.place(p, &t, size, 1.0, &[1.0, 2.0]) {
@@ -808,7 +850,16 @@ fn header(
         y,
         5.0,
         Anchor::Start,
-        &format!("Wire {} of {} — bend-over drawing", info.number, info.count),
+        &format!(
+            "Wire {} of {} — {}",
+            info.number,
+            info.count,
+            if fw.lift_mm.is_some() {
+                "3D template"
+            } else {
+                "bend-over drawing"
+            }
+        ),
     );
     let what = if scale < 1.0 {
         format!("SCALED 1:{} — NOT FULL SIZE", num(1.0 / scale))
@@ -818,7 +869,8 @@ fn header(
     page.bold(page.w - MARGIN, y, 4.0, Anchor::End, &what);
     let tile = if nx * ny > 1 {
         format!(
-            "tile {} of {}: row {} of {}, column {} of {}; overlap {} mm: lay neighbours' crosses on these",
+            "tile {} ({} of {}): row {} of {}, column {} of {}; overlap {} mm: lay neighbours' crosses on these",
+            tile_name(row, col),
             row * nx + col + 1,
             nx * ny,
             row + 1,
@@ -866,10 +918,49 @@ fn footer(page: &mut Page, paper: Paper, scale: f64, radius: f64) {
     }
 }
 
+/// The footer of a 3D wire's template: the check bar and how to read the heights.
+fn template_footer(page: &mut Page, paper: Paper, scale: f64, lift: f64) {
+    let (_, ph) = paper.size_mm();
+    let y = ph - MARGIN - FOOTER_H + 7.0;
+    let bar = scale_bar(page, MARGIN, y, 50.0, "50 mm: check the printer's scaling");
+    let x = bar.right() + 6.0;
+    let size = 2.8;
+    let w = page.w - MARGIN - x;
+    let lines = [
+        "The wire seen from above, resting on its best-fit plane; ticks: bends (arc middles)."
+            .to_string(),
+        format!(
+            "\"3 h12.5\": bend 3 is 12.5 mm above the paper (to 0.5 mm); highest {} mm.",
+            num(round_height(lift))
+        ),
+        if scale < 1.0 {
+            format!(
+                "Drawing at scale 1:{}; heights and the bar are full size.",
+                num(1.0 / scale)
+            )
+        } else {
+            "Print at 100 % (no fit-to-page). Blue dot: start, square: end.".to_string()
+        },
+    ];
+    for (i, l) in lines.iter().enumerate() {
+        let l = super::page::clip_text(l, size, w);
+        page.text(x, y - 1.5 + i as f64 * 4.0, size, Anchor::Start, &l);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::bend::Step;
+
+    #[test]
+    fn tiles_are_named_by_row_letter_and_column_number() {
+        assert_eq!(tile_name(0, 0), "A1");
+        assert_eq!(tile_name(1, 2), "B3");
+        assert_eq!(tile_name(26, 0), "AA1");
+        assert_eq!(round_height(12.26), 12.5);
+        assert_eq!(round_height(-0.1), 0.0);
+    }
 
     pub(crate) fn zigzag(n: usize, feed: f64, r: f64) -> WirePlan {
         let mut steps = Vec::new();

@@ -3,7 +3,8 @@
 //! * [`sheets`]: print-ready pages in real millimetres for a [`BendPlan`]: an overview page
 //!   (`overview`), per wire a page with views, bend table and junction labels (`wire`,
 //!   continued over pages by `table`), and for a planar wire a full-size drawing to bend over
-//!   ([`flat`], tiled with alignment marks).
+//!   ([`flat`], tiled with alignment marks); for a 3D wire the same full-size drawing of the
+//!   wire projected on its best-fit plane, with heights above the paper ([`projected`]).
 //! * [`hand_rolls`]: for a machine rolled by hand, a protractor and the table of hand rolls.
 //! * [`pdf`]: the pages as one PDF document, each page exactly its paper size.
 //! * [`preview`]: front, side, top and isometric views of polylines (SVG; PNG via [`png`]).
@@ -18,6 +19,7 @@ pub mod page;
 pub mod pdf;
 pub mod png;
 pub mod preview;
+pub mod projected;
 pub(crate) mod table;
 pub mod tubes;
 pub mod viewer;
@@ -272,7 +274,12 @@ pub fn sheets(plan: &BendPlan, opts: &SheetOptions) -> Result<Vec<SheetPage>, Sh
                 svg,
             });
         }
-        if let Some(fw) = flat::FlatWire::from_plan(w) {
+        // A planar wire's bend-over drawing, else a 3D wire's template on its best-fit plane.
+        let (full, kind) = match flat::FlatWire::from_plan(w) {
+            Some(fw) => (Some(fw), "flat"),
+            None => (projected::project(w), "template"),
+        };
+        if let Some(fw) = full {
             let info = flat::FlatInfo {
                 number: i + 1,
                 count: plan.wires.len(),
@@ -282,7 +289,7 @@ pub fn sheets(plan: &BendPlan, opts: &SheetOptions) -> Result<Vec<SheetPage>, Sh
             let pages = flat::flat_pages(&fw, &info, opts.paper, opts.fit);
             for (k, svg) in pages.into_iter().enumerate() {
                 out.push(SheetPage {
-                    file_name: format!("wire-{:02}-flat-{}.svg", i + 1, k + 1),
+                    file_name: format!("wire-{:02}-{kind}-{}.svg", i + 1, k + 1),
                     svg,
                 });
             }
