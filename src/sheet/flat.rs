@@ -879,6 +879,13 @@ fn header(
             nx,
             num(OVERLAP)
         )
+    } else if let Some(lift) = fw.lift_mm {
+        // A projection is shorter than the wire: say so, not "wire length".
+        format!(
+            "drawn (projected) length {} mm; highest point {} mm above the paper",
+            super::table::fixed(fw.length(), 1),
+            num(round_height(lift))
+        )
     } else {
         format!(
             "wire length {} mm (straights plus arcs)",
@@ -927,8 +934,7 @@ fn template_footer(page: &mut Page, paper: Paper, scale: f64, lift: f64) {
     let size = 2.8;
     let w = page.w - MARGIN - x;
     let lines = [
-        "The wire seen from above, resting on its best-fit plane; ticks: bends (arc middles)."
-            .to_string(),
+        "Seen from above, on its best-fit plane; ticks: bends (arc middles).".to_string(),
         format!(
             "\"3 h12.5\": bend 3 is 12.5 mm above the paper (to 0.5 mm); highest {} mm.",
             num(round_height(lift))
