@@ -39,8 +39,11 @@ pub fn to_pdf<'a>(
             tree.size().height() * PT_PER_PX,
         );
         // 2. The drawing as a form XObject, its objects renumbered into this document.
+        // Text as outlines: svg2pdf writes embedded fonts in a hash map's order, which differs
+        // from run to run, and the same plan must give the same bytes.
         let conv = svg2pdf::ConversionOptions {
             compress,
+            embed_text: false,
             ..Default::default()
         };
         let (chunk, root) = svg2pdf::to_chunk(&tree, conv).map_err(|e| bad(e.to_string()))?;
