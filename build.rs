@@ -17,24 +17,27 @@ fn git(dir: &Path, args: &[&str]) -> Option<String> {
     (out.status.success() && !text.trim().is_empty()).then(|| text.trim().to_string())
 }
 
+/// `cargo:rerun-if-changed` for `path` when it exists: cargo counts a missing file as changed
+/// on every build, which would rebuild the whole crate each time (a repository without
+/// packed refs, or a branch whose ref is only packed).
+fn watch_file(path: &Path) {
+    if path.exists() {
+        println!("cargo:rerun-if-changed={}", path.display());
+    }
+}
+
 /// Rebuild when HEAD moves: HEAD itself, the branch it names, and the packed refs.
 fn watch(dir: &Path) {
     for (flag, file) in [("--git-dir", "HEAD"), ("--git-common-dir", "packed-refs")] {
         if let Some(d) = git(dir, &["rev-parse", flag]) {
-            println!(
-                "cargo:rerun-if-changed={}",
-                dir.join(d).join(file).display()
-            );
+            watch_file(&dir.join(d).join(file));
         }
     }
     if let (Some(common), Some(head)) = (
         git(dir, &["rev-parse", "--git-common-dir"]),
         git(dir, &["symbolic-ref", "-q", "HEAD"]),
     ) {
-        println!(
-            "cargo:rerun-if-changed={}",
-            dir.join(common).join(head).display()
-        );
+        watch_file(&dir.join(common).join(head));
     }
 }
 

@@ -30,12 +30,17 @@ pub struct Args {
     /// Also write a PNG of every page (150 dpi), to check the pages on screen.
     #[arg(long)]
     pub png: bool,
+    /// Also write every page into one PDF, sheets.pdf, each page exactly the paper's size
+    /// (print it at "actual size" and the 50 mm check bar measures 50 mm).
+    #[arg(long)]
+    pub pdf: bool,
     /// Output directory (created whole, or not at all; --force replaces it).
     #[arg(short, long, value_name = "DIR")]
     pub output: PathBuf,
 }
 
-fn parse_paper(s: &str) -> Result<Paper, String> {
+/// `--paper`: a4 or letter.
+pub fn parse_paper(s: &str) -> Result<Paper, String> {
     Paper::parse(s).ok_or_else(|| format!("unknown paper '{s}'; use a4 or letter"))
 }
 
@@ -76,6 +81,13 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
         hand_rolls: profile.as_ref().is_some_and(|p| p.axes.manual_roll),
     };
     let pages = sheets(&plan, &opts).classified()?;
+    // The PDF is made before anything is written: a conversion error leaves no folder.
+    let pdf = if args.pdf {
+        let svgs = pages.iter().map(|p| p.svg.as_str());
+        Some(wireart::sheet::pdf::to_pdf(svgs, true).classified()?)
+    } else {
+        None
+    };
     let dir = OutputDir::create(&args.output, ctx.force)?;
     for p in &pages {
         let path = dir.path().join(&p.file_name);
@@ -92,13 +104,21 @@ pub fn run(args: Args, ctx: Ctx) -> anyhow::Result<()> {
                 .exit_code(Exit::Output)?;
         }
     }
+    if let Some(bytes) = &pdf {
+        wireart::output::write_atomic(&dir.path().join("sheets.pdf"), bytes, true)?;
+    }
     let dest = dir.commit()?;
     if !ctx.quiet {
         println!(
-            "wrote {} pages for {} wires to {}",
+            "wrote {} pages for {} wires to {}{}",
             pages.len(),
             plan.wires.len(),
-            dest.display()
+            dest.display(),
+            if pdf.is_some() {
+                " (and sheets.pdf)"
+            } else {
+                ""
+            }
         );
     }
     Ok(())

@@ -130,6 +130,10 @@ pub fn hand_roll_pages(plan: &BendPlan, paper: Paper) -> Vec<String> {
         let rect = Rect::new(MARGIN, top, w - 2.0 * MARGIN, h - top - MARGIN - ROW_H);
         let drawn = table::draw(&mut page, rect, &cols, &rows[next..]);
         next += drawn.max(1);
+        if !pages.is_empty() {
+            // The first page has its scale bar under the protractor.
+            super::page::check_bar(&mut page);
+        }
         pages.push(page.finish());
     }
     pages
