@@ -4,6 +4,8 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod calibrate;
+mod completions;
 mod emit;
 mod eval;
 pub mod exit;
@@ -13,7 +15,9 @@ mod generate_patches;
 mod info;
 mod keys;
 mod make;
+mod manpage;
 mod paths;
+mod pipe;
 mod plan;
 mod ports;
 mod preview;
@@ -23,14 +27,16 @@ mod serve;
 mod sheet;
 mod signals;
 mod simulate;
+mod size;
 mod stream;
 mod threads;
 mod tubes;
+mod version;
 
 /// Turn 3D models into wire sculptures and CNC wire-bending programs.
 #[derive(Parser)]
-#[command(name = "wireart", version, about, long_about = None)]
-struct Cli {
+#[command(name = "wireart", version = version::LONG, about, long_about = None)]
+pub struct Cli {
     /// No progress bars and no summary output.
     #[arg(short, long, global = true)]
     quiet: bool,
@@ -80,6 +86,12 @@ enum Command {
     Eval(eval::Args),
     /// From a model to a fabrication kit in one command.
     Make(make::Args),
+    /// Measure a machine's springback with a test coupon and write a fitted profile.
+    Calibrate(calibrate::Args),
+    /// Print the shell completion script (bash, zsh, fish, powershell).
+    Completions(completions::Args),
+    /// Print the manual page (roff), or write one page per subcommand with -o DIR.
+    Manpage(manpage::Args),
 }
 
 /// Refuse an output path that is one of `inputs`, holds one, or is (or holds) the current
@@ -120,6 +132,7 @@ pub fn main() -> ExitCode {
         force: cli.force,
     };
     if !matches!(cli.command, Command::Stream(_)) && !serves(&cli.command) {
+        pipe::end_on_closed_pipe();
         signals::install();
     }
     threads::init(cli.command.threads());
@@ -138,6 +151,9 @@ pub fn main() -> ExitCode {
         Command::Tubes(a) => tubes::run(a, ctx),
         Command::Eval(a) => eval::run(a, ctx),
         Command::Make(a) => make::run(a, ctx),
+        Command::Calibrate(a) => calibrate::run(a, ctx),
+        Command::Completions(a) => completions::run(a, ctx),
+        Command::Manpage(a) => manpage::run(a, ctx),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
