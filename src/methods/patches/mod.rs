@@ -242,10 +242,9 @@ pub fn generate(
         report,
         plane,
         budgets,
-    } = if parts.len() == 1 {
-        fit_whole(mesh, &parts, &norm, templates, opts, progress)
-    } else {
-        fit_each(mesh, &parts, &norm, templates, opts, progress)
+    } = match parts::units(mesh, &parts, &norm, opts.points.max(64), opts.seed) {
+        units if units.len() == 1 => fit_whole(mesh, &parts, &norm, templates, opts, progress),
+        units => fit_each(mesh, &parts, &units, &norm, &templates, opts, progress),
     };
     if !x.iter().all(is_finite) {
         return Err(PatchesError::Diverged);
@@ -344,7 +343,8 @@ struct Fitted {
     budgets: Option<Vec<parts::Budget>>,
 }
 
-/// Steps 2–5 for a model of one kept part: one target of `opts.points` samples.
+/// Steps 2–5 for a model of one fitting unit (one kept part, or parts all in contact): one
+/// target of `opts.points` samples, the parts' templates concatenated.
 fn fit_whole(
     mesh: &Mesh,
     parts: &[input::Part],
@@ -357,7 +357,10 @@ fn fit_whole(
     let area: f64 = parts.iter().map(|p| p.area).sum::<f64>() / (norm.half * norm.half);
     let mut target = Target::new(pts, nrm, area);
     target.triangles = Some(kept_triangles(mesh, parts, norm));
-    let template = templates.swap_remove(0);
+    let template = match templates.len() {
+        1 => templates.swap_remove(0),
+        _ => Template::concat(&templates),
+    };
     let (x, report, plane) = fit_template(&template, &mut target, &opts.fit, progress);
     Fitted {
         template,
@@ -369,34 +372,38 @@ fn fit_whole(
     }
 }
 
-/// Steps 2–5 for a model of several kept parts: each part fitted on its own, in parallel,
-/// with the budget shared by area ([`parts`]). The final energies are the parts' weighted by
-/// area; no mirror plane is reported (each part has its own).
+/// Steps 2–5 for a model of several fitting units: each unit (a part, or parts in contact)
+/// fitted on its own, in parallel, with the budget shared by area ([`parts`]). The final
+/// energies are the units' weighted by area; no mirror plane is reported (each unit has its
+/// own).
 fn fit_each(
     mesh: &Mesh,
     kept: &[input::Part],
+    units: &[Vec<usize>],
     norm: &input::Normalisation,
-    templates: Vec<Template>,
+    templates: &[Template],
     opts: &PatchesOptions,
     progress: &dyn Progress,
 ) -> Fitted {
     let fits = parts::fit_parts(
         mesh,
         kept,
-        &templates,
+        units,
+        templates,
         norm,
         opts.points.max(64),
         opts.seed,
         &opts.fit,
         progress,
     );
-    let x = parts::concat_controls(&templates, &fits);
+    let x = parts::concat_controls(&fits);
     let total: f64 = kept.iter().map(|p| p.area).sum();
     let mut report = optim::EnergyReport::default();
-    for (p, f) in kept.iter().zip(&fits) {
-        report.chamfer += f.report.chamfer * p.area / total;
+    for f in &fits {
+        report.chamfer += f.report.chamfer * f.area / total;
     }
     let budgets = fits.iter().map(|f| f.budget).collect();
+    let template = Template::concat(&fits.iter().map(|f| f.template.clone()).collect::<Vec<_>>());
     let (mut pts, mut nrm) = (Vec::new(), Vec::new());
     for f in fits {
         pts.extend(f.points);
@@ -405,7 +412,7 @@ fn fit_each(
     let mut target = Target::new(pts, nrm, total / (norm.half * norm.half));
     target.triangles = Some(kept_triangles(mesh, kept, norm));
     Fitted {
-        template: Template::concat(&templates),
+        template,
         target,
         x,
         report,

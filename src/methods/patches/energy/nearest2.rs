@@ -102,7 +102,7 @@ impl Nearest2 {
         let fy = ((q.1 - self.origin.1) / self.h).floor();
         let lim = (self.nx + self.ny + 2) as f64;
         let (cx, cy) = (fx.clamp(-lim, lim) as i64, fy.clamp(-lim, lim) as i64);
-        let mut visit = |c: usize, best: &mut (f64, usize)| {
+        let visit = |c: usize, best: &mut (f64, usize)| {
             for &j in &self.items[self.start[c]..self.start[c + 1]] {
                 let p = self.pts[j];
                 let dx = p.0 - q.0;
@@ -128,7 +128,8 @@ impl Nearest2 {
                     x += step;
                 }
             }
-            let covered = cx - r <= 0 && cx + r >= self.nx - 1 && cy - r <= 0 && cy + r >= self.ny - 1;
+            let covered =
+                cx - r <= 0 && cx + r >= self.nx - 1 && cy - r <= 0 && cy + r >= self.ny - 1;
             let bound = (r - 1).max(0) as f64 * self.h;
             if covered || (r >= 1 && bound * bound > best.0) {
                 break;
@@ -159,8 +160,9 @@ mod tests {
     fn grid_search_equals_brute_force_with_ties_and_far_queries() {
         // A deterministic cloud with duplicates (ties), a line (flat box) and a single point.
         let r = |k: usize| ((k * 7919 + 104_729) % 1000) as f64 / 1000.0;
-        let mut cloud: Vec<(f64, f64)> = (0..500).map(|k| (r(k), r(k + 1)) ).collect();
-        cloud.extend((0..50).map(|k| cloud[k * 3]));
+        let mut cloud: Vec<(f64, f64)> = (0..500).map(|k| (r(k), r(k + 1))).collect();
+        let dups: Vec<(f64, f64)> = (0..50).map(|k| cloud[k * 3]).collect();
+        cloud.extend(dups);
         cloud.extend((0..40).map(|k| (0.25 * (k % 5) as f64, 0.25 * (k / 5 % 5) as f64)));
         let line: Vec<(f64, f64)> = (0..64).map(|k| (k as f64 * 0.1, 2.0)).collect();
         let one = vec![(3.0, -1.0)];
@@ -171,7 +173,13 @@ mod tests {
                 assert_eq!(g.nearest(q), brute(&pts, q), "query {q:?}");
             }
             // Queries on grid points (ties between cells) and far away.
-            for &q in &[(0.5, 0.5), (0.25, 0.75), (0.0, 0.0), (50.0, -40.0), (-1e6, 3.0)] {
+            for &q in &[
+                (0.5, 0.5),
+                (0.25, 0.75),
+                (0.0, 0.0),
+                (50.0, -40.0),
+                (-1e6, 3.0),
+            ] {
                 assert_eq!(g.nearest(q), brute(&pts, q), "query {q:?}");
             }
         }
