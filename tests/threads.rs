@@ -72,3 +72,60 @@ fn threads_must_be_at_least_one() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn plans_with_cuts_are_the_same_bytes_with_one_thread_and_with_two() {
+    // The cube's edge paths are cut for the machine body: the cut numbers are kit-wide, so
+    // paths planned in parallel must still number them in path order.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |args: &[&str]| {
+        let o = bin()
+            .current_dir(d)
+            .env_remove("RAYON_NUM_THREADS")
+            .args(args)
+            .output()
+            .expect("run wireart");
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    };
+    let cube = model("cube.obj");
+    let cube = cube.to_str().expect("utf-8 path");
+    run(&[
+        "-q", "generate", cube, "--method", "edges", "-o", "net.json",
+    ]);
+    run(&["-q", "paths", "net.json", "-o", "paths.json"]);
+    for t in ["1", "2"] {
+        let out = format!("plan-{t}.json");
+        run(&[
+            "-q",
+            "plan",
+            "paths.json",
+            "-p",
+            "grbl",
+            "--threads",
+            t,
+            "-o",
+            &out,
+        ]);
+    }
+    let one = std::fs::read(d.join("plan-1.json")).unwrap();
+    let two = std::fs::read(d.join("plan-2.json")).unwrap();
+    assert!(
+        one == two,
+        "--threads 1 and --threads 2 wrote different plans"
+    );
+    // Each cut is numbered once, kit-wide (1..=N), and joins exactly two pieces.
+    let plan: serde_json::Value = serde_json::from_slice(&one).unwrap();
+    let mut cuts: Vec<u64> = plan["wires"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|w| w["joints"].as_array().unwrap().iter())
+        .filter_map(|j| j["cut"].as_u64())
+        .collect();
+    cuts.sort();
+    let n = cuts.len() as u64 / 2;
+    assert!(n >= 2, "the plan has cuts: {cuts:?}");
+    let want: Vec<u64> = (1..=n).flat_map(|c| [c, c]).collect();
+    assert_eq!(cuts, want, "cut numbers");
+}

@@ -18,7 +18,7 @@ use crate::bend::clearance;
 use crate::bend::discretize::{arclength, dedup, Params};
 pub use crate::bend::error::{PlanError, Violation};
 use crate::bend::limits::MachineLimits;
-use crate::bend::plan::{BendPlan, WirePlan};
+use crate::bend::plan::{BendPlan, Joint, WirePlan};
 use crate::geom::{is_finite, Aabb, Point3};
 use crate::paths::PathSet;
 use piece::plan_piece;
@@ -170,30 +170,11 @@ pub fn plan(
     let mut wires = Vec::new();
     let mut violations = Vec::new();
     let mut collisions = Vec::new();
-    let mut next_cut = 1;
-    for (pi, p) in paths.paths.iter().enumerate() {
-        let piece = Piece {
-            points: p.points.iter().map(|q| q * mm_per_unit).collect(),
-            nodes: p.nodes.iter().map(|n| (n.node, n.point)).collect(),
-            cuts: Vec::new(),
-            warnings: Vec::new(),
-        };
-        if dedup(&piece.points, 1e-9).len() < 2 {
-            return Err(PlanError::BadPath {
-                path: pi + 1,
-                msg: "all its points coincide; a wire needs length".into(),
-            });
-        }
-        let pieces = if opts.planar_pieces {
-            planar::planar_pieces(&ctx, piece, pi + 1, &mut next_cut)
-        } else {
-            vec![piece]
-        };
-        let planned_pieces = pieces
-            .into_iter()
-            .flat_map(|p| plan_path(&ctx, p, pi + 1, 0, &mut next_cut))
-            .collect::<Vec<_>>();
-        for planned in planned_pieces {
+    let mut cuts_before = 0;
+    for planned_path in plan_paths(&ctx, paths) {
+        let (planned_pieces, cuts) = planned_path?;
+        for mut planned in planned_pieces {
+            shift_cuts(&mut planned.wire, cuts_before);
             let n = wires.len() + 1;
             let mut w = planned.wire;
             for h in &planned.body {
@@ -221,6 +202,7 @@ pub fn plan(
             }
             wires.push(w);
         }
+        cuts_before += cuts;
     }
     if !violations.is_empty() {
         return Err(PlanError::Limits(violations));
@@ -236,6 +218,55 @@ pub fn plan(
         profile: limits.profile.clone(),
         wires,
     })
+}
+
+/// Each path planned on its own, in parallel and in path order: its pieces and the number of
+/// cuts they use, numbered from 1 within the path ([`shift_cuts`] makes them kit-wide), so the
+/// plan does not depend on the thread count.
+fn plan_paths(ctx: &Ctx, paths: &PathSet) -> Vec<Result<(Vec<Planned>, usize), PlanError>> {
+    use rayon::prelude::*;
+    paths
+        .paths
+        .par_iter()
+        .enumerate()
+        .map(|(pi, p)| {
+            let piece = Piece {
+                points: p.points.iter().map(|q| q * ctx.mm_per_unit).collect(),
+                nodes: p.nodes.iter().map(|n| (n.node, n.point)).collect(),
+                cuts: Vec::new(),
+                warnings: Vec::new(),
+            };
+            if dedup(&piece.points, 1e-9).len() < 2 {
+                return Err(PlanError::BadPath {
+                    path: pi + 1,
+                    msg: "all its points coincide; a wire needs length".into(),
+                });
+            }
+            let mut next_cut = 1;
+            let pieces = if ctx.opts.planar_pieces {
+                planar::planar_pieces(ctx, piece, pi + 1, &mut next_cut)
+            } else {
+                vec![piece]
+            };
+            let planned = pieces
+                .into_iter()
+                .flat_map(|p| plan_path(ctx, p, pi + 1, 0, &mut next_cut))
+                .collect();
+            Ok((planned, next_cut - 1))
+        })
+        .collect()
+}
+
+/// Number a wire's cuts kit-wide: `before` cuts were made in the paths planned before it.
+fn shift_cuts(wire: &mut WirePlan, before: usize) {
+    for j in &mut wire.joints {
+        if let Some(c) = j.cut.as_mut() {
+            if j.node == Joint::CUT_NODE_BASE + *c {
+                j.node += before;
+            }
+            *c += before;
+        }
+    }
 }
 
 /// Every path has finite points, at least two of them, and nodes on its points.
