@@ -898,12 +898,6 @@ fn header(
 }
 
 fn footer(page: &mut Page, paper: Paper, scale: f64, radius: f64) {
-    let (_, ph) = paper.size_mm();
-    let y = ph - MARGIN - FOOTER_H + 7.0;
-    let bar = scale_bar(page, MARGIN, y, 50.0, "50 mm: check the printer's scaling");
-    let x = bar.right() + 6.0;
-    let size = 2.8;
-    let w = page.w - MARGIN - x;
     let lines = [
         format!(
             "Red: bends (die radius {} mm); ticks: where a bend starts and ends.",
@@ -919,20 +913,11 @@ fn footer(page: &mut Page, paper: Paper, scale: f64, radius: f64) {
             "Print at 100 % (no fit-to-page).".to_string()
         },
     ];
-    for (i, l) in lines.iter().enumerate() {
-        let l = super::page::clip_text(l, size, w);
-        page.text(x, y - 1.5 + i as f64 * 4.0, size, Anchor::Start, &l);
-    }
+    footer_with(page, paper, &lines);
 }
 
 /// The footer of a 3D wire's template: the check bar and how to read the heights.
 fn template_footer(page: &mut Page, paper: Paper, scale: f64, lift: f64) {
-    let (_, ph) = paper.size_mm();
-    let y = ph - MARGIN - FOOTER_H + 7.0;
-    let bar = scale_bar(page, MARGIN, y, 50.0, "50 mm: check the printer's scaling");
-    let x = bar.right() + 6.0;
-    let size = 2.8;
-    let w = page.w - MARGIN - x;
     let lines = [
         "Seen from above, on its best-fit plane; ticks: bends (arc middles).".to_string(),
         format!(
@@ -948,6 +933,17 @@ fn template_footer(page: &mut Page, paper: Paper, scale: f64, lift: f64) {
             "Print at 100 % (no fit-to-page). Blue dot: start, square: end.".to_string()
         },
     ];
+    footer_with(page, paper, &lines);
+}
+
+/// A drawing page's footer: the 50 mm check bar, and `lines` beside it (clipped to the page).
+fn footer_with(page: &mut Page, paper: Paper, lines: &[String]) {
+    let (_, ph) = paper.size_mm();
+    let y = ph - MARGIN - FOOTER_H + 7.0;
+    let bar = scale_bar(page, MARGIN, y, 50.0, "50 mm: check the printer's scaling");
+    let x = bar.right() + 6.0;
+    let size = 2.8;
+    let w = page.w - MARGIN - x;
     for (i, l) in lines.iter().enumerate() {
         let l = super::page::clip_text(l, size, w);
         page.text(x, y - 1.5 + i as f64 * 4.0, size, Anchor::Start, &l);

@@ -17,6 +17,7 @@
 //! when the rest, cut greedily from that node, needs no more pieces (joining at a junction the
 //! wires meet at anyway).
 
+use super::bisect::last_true;
 use super::piece::plan_piece;
 use super::{Ctx, Piece, Planned};
 use crate::bend::clearance::Clearance;
@@ -159,16 +160,7 @@ fn greedy(ctx: &Ctx, corners: &[Point3], from: usize, either: bool) -> Option<Ve
         if formable_back(last) {
             return Some(cuts);
         }
-        let (mut lo, mut hi) = (fwd_end, last);
-        while hi - lo > 1 {
-            let mid = lo + (hi - lo) / 2;
-            if formable_back(mid) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        start = lo;
+        start = last_true(fwd_end, last, formable_back);
         cuts.push(start);
     }
     (cuts.len() < MAX_PIECES).then_some(cuts)

@@ -24,6 +24,7 @@ use crate::paths::PathSet;
 use piece::plan_piece;
 use std::collections::BTreeMap;
 
+mod bisect;
 mod cut;
 mod piece;
 mod planar;

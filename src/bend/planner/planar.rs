@@ -24,6 +24,7 @@
 //! The greedy's last piece can be a stub too; its cut moves back to the middle of the stretch
 //! where both it and the piece before stay planar.
 
+use super::bisect::last_true;
 use super::cut::split_at;
 use super::{Ctx, Piece};
 use crate::bend::discretize::arclength;
@@ -116,7 +117,7 @@ fn balance_tail(
     let prev = if n >= 2 { cuts[n - 2] } else { 0 };
     // The earliest start e > prev with the tail e..=last planar (monotone in e; prev..=last
     // is not planar, f..=last is).
-    let hi = last_true(prev, f, &|e| !planar(e, last)) + 1;
+    let hi = last_true(prev, f, |e| !planar(e, last)) + 1;
     let mid_s = 0.5 * (arc[hi] + arc[f]);
     cuts[n - 1] = (hi..=f)
         .min_by(|&i, &j| (arc[i] - mid_s).abs().total_cmp(&(arc[j] - mid_s).abs()))
@@ -137,21 +138,7 @@ fn reach(a: usize, last: usize, planar: &impl Fn(usize, usize) -> bool) -> usize
             break;
         }
     }
-    last_true(lo, hi, &|b| planar(a, b)).max(a + 1)
-}
-
-/// Bisection for the last i in [lo, hi) with `pred(i)`, for a predicate true at `lo`, false at
-/// `hi` and monotone between.
-fn last_true(mut lo: usize, mut hi: usize, pred: &impl Fn(usize) -> bool) -> usize {
-    while hi - lo > 1 {
-        let mid = lo + (hi - lo) / 2;
-        if pred(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
+    last_true(lo, hi, |b| planar(a, b)).max(a + 1)
 }
 
 /// The cut for a piece from `a` that stays planar up to `reach`: the latest network node or
