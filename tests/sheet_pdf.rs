@@ -41,6 +41,9 @@ fn check_pages(pdf: &[u8], what: &str, w_mm: f64, h_mm: f64) -> usize {
             k + 1,
             p.paths.len()
         );
+        // Text stays text in the one compiled-in font (glyph outlines made a cube kit's PDF
+        // 11.7 MB); every page has at least its check bar's caption.
+        assert!(p.texts > 0, "{what} page {}: no text, only outlines", k + 1);
         for q in bars {
             assert!(
                 q[0] >= 0.0 && q[2] <= b[2] && q[1] >= 0.0 && q[3] <= b[3],

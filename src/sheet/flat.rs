@@ -23,7 +23,7 @@
 //! neighbouring tiles, so laying one tile's crosses over the other's aligns them exactly.
 
 use super::labels::{JunctionMark, Placer, FAR};
-use super::page::{num, scale_bar, text_box, Anchor, Page, Paper, Rect};
+use super::page::{num, scale_bar, text_box, Anchor, Page, Paper, Rect, Weight};
 use crate::bend::WirePlan;
 use std::f64::consts::FRAC_PI_2;
 use svg::node::element::{Circle, ClipPath, Group, Path, Rectangle};
@@ -675,7 +675,15 @@ impl Tiling<'_> {
                     let e = [q[0].clamp(b.x, b.right()), q[1].clamp(b.y, b.bottom())];
                     page.line(q, e, 0.15, l.colour);
                 }
-                page.text_styled(a[0], a[1], l.size, Anchor::Start, &l.text, "bold", l.colour);
+                page.text_styled(
+                    a[0],
+                    a[1],
+                    l.size,
+                    Anchor::Start,
+                    &l.text,
+                    Weight::Bold,
+                    l.colour,
+                );
             }
         }
     }

@@ -118,6 +118,19 @@ impl Rect {
     }
 }
 
+/// Stroke width of bold text, per unit of font size: the regular face outlined in its own
+/// colour (DejaVu Sans Mono Bold's stems are about 0.05 em wider than Book's).
+const BOLD_STROKE: f64 = 0.05;
+
+/// The weight of a text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Weight {
+    /// Regular.
+    Normal,
+    /// Bold, drawn as the regular face with an outline of [`BOLD_STROKE`] em.
+    Bold,
+}
+
 /// Horizontal alignment of a text to its anchor point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Anchor {
@@ -227,12 +240,12 @@ impl Page {
 
     /// Write a text with its baseline at `(x, y)`; returns (and records) its box.
     pub fn text(&mut self, x: f64, y: f64, size: f64, anchor: Anchor, s: &str) -> Rect {
-        self.text_styled(x, y, size, anchor, s, "normal", "black")
+        self.text_styled(x, y, size, anchor, s, Weight::Normal, "black")
     }
 
     /// Write a bold text; returns (and records) its box.
     pub fn bold(&mut self, x: f64, y: f64, size: f64, anchor: Anchor, s: &str) -> Rect {
-        self.text_styled(x, y, size, anchor, s, "bold", "black")
+        self.text_styled(x, y, size, anchor, s, Weight::Bold, "black")
     }
 
     /// Write a text with a weight and colour; returns (and records) its box.
@@ -244,7 +257,7 @@ impl Page {
         size: f64,
         anchor: Anchor,
         s: &str,
-        weight: &str,
+        weight: Weight,
         fill: &str,
     ) -> Rect {
         let mut t = Text::new(s)
@@ -255,8 +268,11 @@ impl Page {
         if anchor != Anchor::Start {
             t = t.set("text-anchor", anchor.svg());
         }
-        if weight != "normal" {
-            t = t.set("font-weight", weight);
+        if weight == Weight::Bold {
+            // Outlined in its own colour: the one compiled-in face, so a PDF embeds one font.
+            t = t
+                .set("stroke", fill)
+                .set("stroke-width", num(size * BOLD_STROKE));
         }
         self.add(t);
         let b = text_box(x, y, size, anchor, s);

@@ -39,11 +39,12 @@ pub fn to_pdf<'a>(
             tree.size().height() * PT_PER_PX,
         );
         // 2. The drawing as a form XObject, its objects renumbered into this document.
-        // Text as outlines: svg2pdf writes embedded fonts in a hash map's order, which differs
-        // from run to run, and the same plan must give the same bytes.
+        // Text stays text, in the one compiled-in face (bold is that face outlined): svg2pdf
+        // writes a page's fonts in a hash map's order, so one font is what keeps the bytes the
+        // same from run to run; glyph outlines instead made a cube kit's PDF 11.7 MB.
         let conv = svg2pdf::ConversionOptions {
             compress,
-            embed_text: false,
+            embed_text: true,
             ..Default::default()
         };
         let (chunk, root) = svg2pdf::to_chunk(&tree, conv).map_err(|e| bad(e.to_string()))?;

@@ -13,7 +13,6 @@ fn fontdb() -> Arc<usvg::fontdb::Database> {
     DB.get_or_init(|| {
         let mut db = usvg::fontdb::Database::new();
         db.load_font_data(dejavu::sans_mono::regular().to_vec());
-        db.load_font_data(dejavu::sans_mono::bold().to_vec());
         db.set_monospace_family(super::page::FONT);
         db.set_sans_serif_family(super::page::FONT);
         db.set_serif_family(super::page::FONT);

@@ -210,7 +210,7 @@ pub fn draw_view(
     note: &str,
 ) {
     use super::labels::Placer;
-    use super::page::{clip_text, Anchor};
+    use super::page::{clip_text, Anchor, Weight};
     use svg::node::element::{Circle, Path};
     page.frame(cell, title * 0.07, "#888888");
     let ty = cell.y + title * 1.15;
@@ -328,7 +328,7 @@ pub fn draw_view(
                 m.size,
                 Anchor::Start,
                 &m.text,
-                "bold",
+                Weight::Bold,
                 &m.colour,
             );
         }

@@ -5,7 +5,8 @@
 //! `q`/`Q` save and restore it, `a b c d e f cm` pre-multiplies it, `Do` on a form XObject
 //! (§8.10) applies its `/Matrix` and runs its stream. Path points are mapped to page space
 //! (x' = a·x + c·y + e, y' = b·x + d·y + f) and every painted path is reported as its
-//! bounding box in points. Text is skipped.
+//! bounding box in points. Text is only counted: each text-showing operator (`Tj`, `TJ`, `'`,
+//! `"`, §9.4.3).
 
 use std::collections::HashMap;
 
@@ -52,6 +53,15 @@ pub struct Page {
     pub media_box: [f64; 4],
     /// Every painted path, in page points.
     pub paths: Vec<Bbox>,
+    /// Text-showing operators run (text kept as text, not drawn as glyph outlines).
+    pub texts: usize,
+}
+
+/// What a content stream paints.
+#[derive(Default)]
+struct Painted {
+    paths: Vec<Bbox>,
+    texts: usize,
 }
 
 /// The whole document: its pages in page-tree order.
@@ -90,15 +100,16 @@ fn walk_tree(objs: &Objects, node: &Obj, out: &mut Vec<Page>) {
         Obj::Name(t) if t == "Page" => {
             let mb = resolve(objs, &d["MediaBox"]).nums();
             let res = resolve(objs, &d["Resources"]).clone();
-            let mut paths = Vec::new();
+            let mut painted = Painted::default();
             let Obj::Ref(c) = d["Contents"] else {
                 panic!("Contents is not a reference")
             };
             let content = &objs[&c].1;
-            run(objs, content, &res, IDENTITY, &mut paths);
+            run(objs, content, &res, IDENTITY, &mut painted);
             out.push(Page {
                 media_box: [mb[0], mb[1], mb[2], mb[3]],
-                paths,
+                paths: painted.paths,
+                texts: painted.texts,
             });
         }
         t => panic!("page tree node of type {t:?}"),
@@ -125,8 +136,8 @@ fn apply(m: [f64; 6], x: f64, y: f64) -> [f64; 2] {
     [m[0] * x + m[2] * y + m[4], m[1] * x + m[3] * y + m[5]]
 }
 
-/// Run a content stream with resources `res` under `ctm`, collecting painted paths.
-fn run(objs: &Objects, content: &[u8], res: &Obj, ctm: [f64; 6], out: &mut Vec<Bbox>) {
+/// Run a content stream with resources `res` under `ctm`, collecting painted paths and texts.
+fn run(objs: &Objects, content: &[u8], res: &Obj, ctm: [f64; 6], out: &mut Painted) {
     let mut lex = Lexer::new(content);
     let mut stack: Vec<[f64; 6]> = Vec::new();
     let mut ctm = ctm;
@@ -163,10 +174,11 @@ fn run(objs: &Objects, content: &[u8], res: &Obj, ctm: [f64; 6], out: &mut Vec<B
             }
             "f" | "F" | "f*" | "S" | "s" | "B" | "B*" | "b" | "b*" | "n" => {
                 if !path.is_empty() && op != "n" {
-                    out.push(bbox(&path));
+                    out.paths.push(bbox(&path));
                 }
                 path.clear();
             }
+            "Tj" | "TJ" | "'" | "\"" => out.texts += 1,
             "Do" => {
                 let Some(Obj::Name(name)) = args.first() else {
                     panic!("Do without a name")
@@ -180,7 +192,7 @@ fn run(objs: &Objects, content: &[u8], res: &Obj, ctm: [f64; 6], out: &mut Vec<B
 }
 
 /// Run the form XObject `name` of `res`.
-fn form(objs: &Objects, res: &Obj, name: &str, ctm: [f64; 6], out: &mut Vec<Bbox>) {
+fn form(objs: &Objects, res: &Obj, name: &str, ctm: [f64; 6], out: &mut Painted) {
     let xo = resolve(objs, &resolve(objs, res).dict()["XObject"]).dict();
     let Obj::Ref(r) = xo[name] else {
         panic!("XObject {name} is not a reference")
