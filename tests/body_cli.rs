@@ -144,10 +144,20 @@ fn the_simulator_finds_no_body_collision_in_the_bundled_examples_kits() {
             runs.push((m.to_string(), vec!["--method", "edges", "--profile", p]));
         }
     }
-    // Patches is slower (~20 s a model): one model, one profile.
+    // Patches is slower (~20 s a model at its defaults): one model, one profile, and a short
+    // fit (its curves are still the long, smooth 3D wires patches gives).
     runs.push((
         "torus.obj".into(),
-        vec!["--method", "patches", "--profile", "grbl"],
+        vec![
+            "--method",
+            "patches",
+            "--iterations",
+            "300",
+            "--refine",
+            "0",
+            "--profile",
+            "grbl",
+        ],
     ));
     for (k, (m, extra)) in runs.iter().enumerate() {
         let out = format!("k{k}");
