@@ -10,11 +10,10 @@
 
 mod common;
 use common::bin;
-use std::io::{BufRead, BufReader};
+use common::serve::Served;
+use std::ffi::OsStr;
 use std::path::Path;
-use std::process::{Child, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
 use wireart::bend::plan::{Step, WirePlan};
 use wireart::machine::dialect::emit;
 use wireart::machine::serial::host::is_motion;
@@ -73,46 +72,24 @@ fn motion_lines(text: &str, protocol: Protocol) -> Vec<usize> {
         .collect()
 }
 
-/// A served device: the child, with its stdout drained.
-struct Served(Child);
-
-impl Served {
-    fn start(profile: &str, dir: &Path, extra: &[&str]) -> Served {
-        let mut child = bin()
-            .args(["simulate", "--serve", "--profile", profile, "-q", "--force"])
-            .args(["--process-ms", "0", "--time-scale", "0.002"])
-            .arg("--link")
-            .arg(dir.join("bender"))
-            .arg("-o")
-            .arg(dir.join("served.obj"))
-            .args(extra)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut out = BufReader::new(child.stdout.take().unwrap());
-        let mut first = String::new();
-        out.read_line(&mut first).unwrap();
-        assert!(first.starts_with("/dev/pts/"), "device path: {first:?}");
-        std::thread::spawn(move || for _ in out.lines().map_while(Result::ok) {});
-        Served(child)
-    }
-
-    /// Stop the server (SIGTERM: it writes the formed wire) and wait, bounded.
-    fn stop(mut self) {
-        // SAFETY: signalling our own child process.
-        unsafe {
-            libc::kill(self.0.id() as i32, libc::SIGTERM);
-        }
-        let t = Instant::now();
-        while self.0.try_wait().unwrap().is_none() {
-            if t.elapsed() > Duration::from_secs(30) {
-                let _ = self.0.kill();
-                panic!("the served device did not exit");
-            }
-            std::thread::sleep(Duration::from_millis(10));
-        }
-    }
+/// The firmware model served at `dir/bender`, fast (time scale 0.002), writing the formed wire
+/// to `dir/served.obj` when stopped; `extra` adds faults.
+fn serve(profile: &str, dir: &Path, extra: &[&str]) -> Served {
+    let obj = dir.join("served.obj");
+    let mut args: Vec<&OsStr> = [
+        "-q",
+        "--force",
+        "--process-ms",
+        "0",
+        "--time-scale",
+        "0.002",
+    ]
+    .iter()
+    .map(OsStr::new)
+    .collect();
+    args.extend([OsStr::new("-o"), obj.as_os_str()]);
+    args.extend(extra.iter().map(OsStr::new));
+    Served::start(profile, &dir.join("bender"), &args)
 }
 
 fn stream(profile: &str, dir: &Path, args: &[&str]) -> std::process::Output {
@@ -147,7 +124,7 @@ fn cut_and_resume(profile: &str, prog: &Path, offline: &str, fault: &str, x: usi
     let d = dir.path();
     let text = std::fs::read_to_string(prog).unwrap();
     let motions = motion_lines(&text, protocol(profile));
-    let s = Served::start(profile, d, &[fault, &x.to_string()]);
+    let s = serve(profile, d, &[fault, &x.to_string()]);
     let prog_s = prog.display().to_string();
     let journal = d.join("job.journal").display().to_string();
     let mut out = stream(profile, d, &[&prog_s]);
@@ -244,7 +221,7 @@ fn a_finished_journal_lets_a_rerun_start_fresh() {
     std::fs::write(&prog, program("grbl", 4)).unwrap();
     let prog_s = prog.display().to_string();
     for run in 0..2 {
-        let s = Served::start("grbl", d, &[]);
+        let s = serve("grbl", d, &[]);
         let out = stream("grbl", d, &[&prog_s]);
         assert!(
             out.status.success(),
@@ -256,7 +233,7 @@ fn a_finished_journal_lets_a_rerun_start_fresh() {
     let text = std::fs::read_to_string(d.join("job.journal")).unwrap();
     assert_eq!(text.matches("wireart_journal").count(), 1, "a new journal");
     assert!(text.trim_end().ends_with("{\"complete\":true}"), "{text}");
-    let s = Served::start("grbl", d, &[]);
+    let s = serve("grbl", d, &[]);
     let journal = d.join("job.journal").display().to_string();
     let out = stream("grbl", d, &["--resume", &journal]);
     s.stop();
@@ -281,7 +258,7 @@ fn a_device_that_answers_only_on_input_completes() {
         .output()
         .unwrap();
     assert!(o.status.success());
-    let s = Served::start("grbl", d, &["--reply-on-input"]);
+    let s = serve("grbl", d, &["--reply-on-input"]);
     let out = stream("grbl", d, &[&prog.display().to_string()]);
     s.stop();
     assert!(

@@ -5,10 +5,9 @@
 
 mod common;
 use common::bin;
-use std::io::{BufRead, BufReader};
+use common::serve::Served;
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Stdio};
-use std::time::{Duration, Instant};
 use wireart::bend::plan::{Step, WirePlan};
 use wireart::machine::dialect::emit;
 use wireart::machine::Profile;
@@ -50,79 +49,18 @@ fn program(profile: &str, flat: bool) -> String {
     emit(&wire, 1, 1, &p).unwrap().to_text()
 }
 
-/// A served device: the child, the path it printed first, and the paths it prints later.
-struct Served {
-    child: Child,
-    path: String,
-    paths: std::sync::mpsc::Receiver<String>,
-}
-
-impl Served {
-    /// The next device path the server prints (after a power cycle), waiting at most 30 s.
-    fn next_path(&self) -> String {
-        self.paths
-            .recv_timeout(Duration::from_secs(30))
-            .expect("the device came back")
-    }
-}
-
+/// The firmware model served once at `dir/bender` (time scale 0.1), writing the formed wire to
+/// `dir/served.obj` and its report to `dir/served.json`; `extra` adds faults.
 fn serve(profile: &str, dir: &Path, extra: &[&str]) -> Served {
-    let mut child = bin()
-        .args([
-            "simulate",
-            "--serve",
-            "--profile",
-            profile,
-            "--once",
-            "--process-ms",
-            "0",
-            "--time-scale",
-            "0.1",
-        ])
-        .arg("--link")
-        .arg(dir.join("bender"))
-        .arg("-o")
-        .arg(dir.join("served.obj"))
-        .arg("--report")
-        .arg(dir.join("served.json"))
-        .args(extra)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut out = BufReader::new(child.stdout.take().unwrap());
-    let mut first = String::new();
-    out.read_line(&mut first).unwrap();
-    let path = first.trim().to_string();
-    assert!(
-        path.starts_with("/dev/pts/"),
-        "device path printed: {path:?}"
-    );
-    let (tx, paths) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for l in out.lines().map_while(Result::ok) {
-            let _ = tx.send(l.trim().to_string());
-        }
-    });
-    Served { child, path, paths }
-}
-
-/// Wait for the served device to exit (bounded), returning its stderr.
-fn finish(mut s: Served) -> String {
-    let t = Instant::now();
-    loop {
-        if let Some(st) = s.child.try_wait().unwrap() {
-            let mut err = String::new();
-            std::io::Read::read_to_string(s.child.stderr.as_mut().unwrap(), &mut err).unwrap();
-            assert!(st.success(), "serve failed: {err}");
-            return err;
-        }
-        if t.elapsed() > Duration::from_secs(60) {
-            let _ = s.child.kill();
-            panic!("the served device did not exit");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let (obj, report) = (dir.join("served.obj"), dir.join("served.json"));
+    let mut args: Vec<&OsStr> = ["--once", "--process-ms", "0", "--time-scale", "0.1"]
+        .iter()
+        .map(OsStr::new)
+        .collect();
+    args.extend([OsStr::new("-o"), obj.as_os_str()]);
+    args.extend([OsStr::new("--report"), report.as_os_str()]);
+    args.extend(extra.iter().map(OsStr::new));
+    Served::start(profile, &dir.join("bender"), &args)
 }
 
 fn offline(profile: &str, prog: &Path, out: &Path) {
@@ -184,7 +122,7 @@ fn each_protocol_forms_the_offline_wire() {
             "{profile}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        finish(s);
+        s.finish();
         same_wire(dir.path());
     }
 }
@@ -209,7 +147,7 @@ fn marlin_with_corruption_and_a_dropped_ack_forms_the_same_wire() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    finish(s);
+    s.finish();
     same_wire(dir.path());
     let log = std::fs::read_to_string(dir.path().join("wire.log")).unwrap();
     assert!(log.contains("< Resend: "), "the log shows the resends");
@@ -268,7 +206,7 @@ fn a_disconnect_resumes_and_forms_the_same_wire() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    finish(s);
+    s.finish();
     same_wire(dir.path());
 }
 
@@ -295,29 +233,20 @@ fn an_error_reply_stops_the_stream() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("machine error at wire-01.gcode line"), "{err}");
     assert!(err.contains("error:20"), "{err}");
-    finish(s);
+    s.finish();
 }
 
 /// `--link` goes with the server: removed on SIGTERM and on Ctrl-C (SIGINT), and a second
 /// server refuses to take a link that points at a live device.
 #[test]
 fn the_link_is_removed_when_the_server_is_stopped() {
-    for signal in ["-TERM", "-INT"] {
+    for (signal, name) in [(libc::SIGTERM, "SIGTERM"), (libc::SIGINT, "SIGINT")] {
         let dir = tempfile::tempdir().unwrap();
         let link = dir.path().join("bender");
-        let mut child = bin()
-            .args(["simulate", "--serve", "--profile", "grbl", "-q", "--link"])
-            .arg(&link)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut out = BufReader::new(child.stdout.take().unwrap());
-        let mut path = String::new();
-        out.read_line(&mut path).unwrap();
+        let s = Served::start("grbl", &link, &["-q"]);
         assert_eq!(
             std::fs::read_link(&link).unwrap(),
-            PathBuf::from(path.trim()),
+            PathBuf::from(&s.path),
             "the link points at the device"
         );
         let second = bin()
@@ -327,19 +256,11 @@ fn the_link_is_removed_when_the_server_is_stopped() {
             .unwrap();
         assert!(!second.status.success(), "a live link is not taken over");
         assert!(String::from_utf8_lossy(&second.stderr).contains("already links"));
-        let killed = std::process::Command::new("kill")
-            .args([signal, &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(killed.success());
-        let t = Instant::now();
-        while child.try_wait().unwrap().is_none() {
-            assert!(t.elapsed() < Duration::from_secs(30), "server did not stop");
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        s.signal(signal);
+        s.wait();
         assert!(
             std::fs::symlink_metadata(&link).is_err(),
-            "{signal}: the link was removed"
+            "{name}: the link was removed"
         );
     }
 }

@@ -6,6 +6,7 @@
 
 pub mod golden;
 pub mod pdf;
+pub mod serve;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
