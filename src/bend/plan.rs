@@ -311,9 +311,9 @@ impl BendPlan {
         Ok(())
     }
 
-    /// Check the content: version 1, finite numbers within [`MAX_PLAN_MM`], at most
-    /// [`MAX_PLAN_STEPS`] steps per wire and at least one, the last bend 0, bends within ±360°,
-    /// rolls in (−180, 180]. The error names the wire and step. The bounds keep every later
+    /// Check the content: version 1, finite numbers within [`MAX_PLAN_MM`] (joints and the
+    /// start frame too; its axes unit vectors at right angles), at most [`MAX_PLAN_STEPS`] steps
+    /// per wire and at least one, the last bend 0, bends within ±360°, rolls in (−180, 180]. The error names the wire and step. The bounds keep every later
     /// stage (sheets, tubes, emit, simulate) bounded by the plan's size, not by a number in it.
     pub fn validate(&self) -> Result<(), String> {
         if self.version != 1 {
@@ -438,6 +438,39 @@ fn check_bounds(wn: usize, w: &WirePlan) -> Result<(), String> {
         return Err(format!(
             "wire {wn}: target_mm point {} is past ±{MAX_PLAN_MM} mm or not finite",
             k + 1
+        ));
+    }
+    // A joint is drawn and labelled where it lies: a far point would stretch a view to inf.
+    for (k, j) in w.joints.iter().enumerate() {
+        let mut nums = j.point_mm.into_iter().chain([j.s_mm]).chain(j.wire_s_mm);
+        if nums.any(big) {
+            return Err(format!(
+                "wire {wn}, joint {}: s_mm, wire_s_mm or point_mm is past ±{MAX_PLAN_MM} mm or not finite",
+                k + 1
+            ));
+        }
+    }
+    w.start.as_ref().map_or(Ok(()), |f| check_start(wn, f))
+}
+
+/// Wire `wn`'s start frame: the origin within ±[`MAX_PLAN_MM`], `x` and `y` unit vectors at
+/// right angles (|x| = |y| = 1, x·y = 0, within 10⁻³; the plan writes 6 decimals), so that
+/// z = x × y and the pose p ↦ origin + p_x·x + p_y·y + p_z·z are a rigid motion.
+fn check_start(wn: usize, f: &StartFrame) -> Result<(), String> {
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    if f.origin_mm
+        .iter()
+        .any(|v| !v.is_finite() || v.abs() > MAX_PLAN_MM)
+    {
+        return Err(format!(
+            "wire {wn}: start.origin_mm is past ±{MAX_PLAN_MM} mm or not finite"
+        ));
+    }
+    let unit = |v: [f64; 3]| (dot(v, v) - 1.0).abs() < 1e-3;
+    let (x, y) = (f.x, f.y);
+    if !(unit(x) && unit(y) && dot(x, y).abs() < 1e-3) {
+        return Err(format!(
+            "wire {wn}: start.x and start.y must be unit vectors at right angles"
         ));
     }
     Ok(())
@@ -573,6 +606,24 @@ mod tests {
             },
             "more than the 100000",
         );
+        // The mutated cube plan that drew a junction ring at cy="inf" on its sheet (issue 17):
+        // a joint's point_mm at -1e308.
+        check(
+            &|p| p.wires[0].joints[0].point_mm[1] = -1e308,
+            "wire 1, joint 1:",
+        );
+        check(&|p| p.wires[0].joints[0].s_mm = 1e9, "wire 1, joint 1:");
+        check(&|p| p.wires[0].joints[0].wire_s_mm = Some(-1e6), "joint 1:");
+        check(
+            &|p| p.wires[0].start.as_mut().unwrap().origin_mm[2] = 1e200,
+            "start.origin_mm is past",
+        );
+        for y in [[180.0, 0.6, 0.0], [0.0; 3], [0.6, 0.8, 0.0]] {
+            check(
+                &|p| p.wires[0].start.as_mut().unwrap().y = y,
+                "start.x and start.y must be unit vectors at right angles",
+            );
+        }
         assert!(sample().validate().is_ok());
     }
 }
