@@ -9,7 +9,9 @@
 //! if any.
 //!
 //! `WIREART_MUTATIONS=N` sets the cases per input (default 25, 12 inputs: 300 cases; CI runs
-//! the default; `WIREART_MUTATIONS=500` runs 6,000 locally).
+//! the default; `WIREART_MUTATIONS=500` runs 6,000 locally). Each case is made from its own
+//! seed (input, case number); a failed case is kept under `target/mutation-failures/` with the
+//! command that replays it, and `WIREART_MUTATION_CASE=i:k` runs just that case.
 
 mod common;
 
@@ -370,14 +372,6 @@ fn binary_stl(obj: &str) -> Vec<u8> {
     b
 }
 
-/// The file's extension kept, so the format is read as the command would.
-fn mutant_name(file: &str, k: usize) -> String {
-    match file.rsplit_once('.') {
-        Some((stem, ext)) => format!("m{k}-{stem}.{ext}"),
-        None => format!("m{k}-{file}"),
-    }
-}
-
 /// The ways a case can go wrong, as the issue counts them.
 const CLASSES: [&str; 7] = [
     "panic",
@@ -509,63 +503,162 @@ fn files_under(d: &Path) -> Vec<std::path::PathBuf> {
         .collect()
 }
 
-/// Copy the case about to run to `target/mutated-inputs/last-<name>` so that a failure leaves
-/// its reproducer behind (the temporary folder goes when the test fails).
-fn keep_for_reproduction(d: &Path, name: &str) {
-    let keep = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/mutated-inputs");
+/// Seed of every case's generator.
+const SEED: u64 = 17;
+
+/// The generator of case `k` of input `i`: each case draws from its own, so a case is the same
+/// whatever `WIREART_MUTATIONS` says and can be run alone (`WIREART_MUTATION_CASE=i:k`).
+fn case_rng(i: usize, k: usize) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64((SEED << 48) ^ ((i as u64) << 32) ^ k as u64)
+}
+
+/// The file name of case `k` of input `i` (`file`'s extension kept, so the format is read as
+/// the command would).
+fn mutant_name(i: usize, file: &str, k: usize) -> String {
+    match file.rsplit_once('.') {
+        Some((stem, ext)) => format!("i{i}-m{k}-{stem}.{ext}"),
+        None => format!("i{i}-m{k}-{file}"),
+    }
+}
+
+/// Where failed cases are kept: `target/mutation-failures/`.
+fn failures_dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("target/mutation-failures")
+}
+
+/// Keep a failed case to replay it: its mutated input and the stage inputs beside it are
+/// copied from `d` to [`failures_dir`]; the line returned names the kept file and gives
+/// the command to run there, and the test run that repeats just this case.
+fn keep_failure(d: &Path, i: usize, k: usize, name: &str, args: &[&str]) -> String {
+    let keep = failures_dir();
     let _ = fs::create_dir_all(&keep);
-    let ext = name.rsplit('.').next().unwrap_or("txt");
-    let _ = fs::copy(d.join(name), keep.join(format!("last.{ext}")));
+    // Every file beside the case: the stage inputs (a journal names its program) and the case.
+    for f in listing(d).iter().filter(|f| d.join(f).is_file()) {
+        let _ = fs::copy(d.join(f), keep.join(f));
+    }
+    let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
+    format!(
+        "kept {}; replay: cd {} && mkdir -p out && {} {}  (or WIREART_MUTATION_CASE={i}:{k} cargo test --release --test mutated_inputs)",
+        keep.join(name).display(),
+        keep.display(),
+        env!("CARGO_BIN_EXE_wireart"),
+        quoted.join(" ")
+    )
+}
+
+/// The cases to run: `WIREART_MUTATIONS` per input (default 25), or only the case
+/// `WIREART_MUTATION_CASE=i:k` (input `i`, 0-based, case `k`).
+fn selected_cases() -> (usize, Option<(usize, usize)>) {
+    let cases = std::env::var("WIREART_MUTATIONS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(25);
+    let only = std::env::var("WIREART_MUTATION_CASE").ok().map(|v| {
+        let (i, k) = v.split_once(':').expect("WIREART_MUTATION_CASE=input:case");
+        (i.parse().expect("input index"), k.parse().expect("case"))
+    });
+    (cases, only)
+}
+
+/// Per input and class, the count of broken cases, as printed lines.
+fn tally(
+    inputs: &[(&str, Vec<&str>, &str)],
+    runs: &[usize],
+    broken: &[(usize, &str, String)],
+) -> Vec<String> {
+    let row = |label: String, n: usize, of: &dyn Fn(&(usize, &str, String)) -> bool| {
+        let counts: Vec<String> = CLASSES
+            .iter()
+            .map(|c| {
+                let m = broken.iter().filter(|b| b.1 == *c && of(b)).count();
+                format!("{m} {c}")
+            })
+            .collect();
+        format!("{label}: {n} cases: {}", counts.join(", "))
+    };
+    let mut lines = vec![row(
+        format!("mutated inputs ({} inputs)", inputs.len()),
+        runs.iter().sum(),
+        &|_| true,
+    )];
+    for (i, (file, args, _)) in inputs.iter().enumerate() {
+        let label = format!("  input {i} {file} ({})", args[0]);
+        lines.push(row(label, runs[i], &|b| b.0 == i));
+    }
+    lines
 }
 
 #[test]
 fn mutated_inputs_end_cleanly() {
-    let cases: usize = std::env::var("WIREART_MUTATIONS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(25);
+    let (cases, only) = selected_cases();
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let inputs = stage_inputs(d);
-    let mut rng = ChaCha8Rng::seed_from_u64(17);
-    let mut runs = 0;
-    let mut broken: Vec<(&str, String)> = Vec::new();
-    for (file, args, _) in &inputs {
+    if only.is_none() {
+        let _ = fs::remove_dir_all(failures_dir());
+    }
+    let mut runs = vec![0; inputs.len()];
+    let mut broken: Vec<(usize, &str, String)> = Vec::new();
+    for (i, (file, args, _)) in inputs.iter().enumerate() {
         let seed = fs::read(d.join(file)).unwrap();
         for k in 0..cases {
-            let name = mutant_name(file, k);
+            if only.is_some_and(|o| o != (i, k)) {
+                continue;
+            }
+            let name = mutant_name(i, file, k);
             let _ = fs::remove_dir_all(d.join("out"));
             fs::create_dir(d.join("out")).unwrap();
-            fs::write(d.join(&name), mutate(&seed, &mut rng)).unwrap();
+            fs::write(d.join(&name), mutate(&seed, &mut case_rng(i, k))).unwrap();
             let before = listing(d);
             let args: Vec<&str> = args
                 .iter()
                 .map(|a| if *a == "IN" { name.as_str() } else { a })
                 .collect();
-            keep_for_reproduction(d, &name);
             let run = run_bounded(d, &args);
-            for (class, what) in check_case(d, &before, &args, &run) {
-                broken.push((class, format!("{args:?}: {what}")));
+            let bad = check_case(d, &before, &args, &run);
+            if !bad.is_empty() {
+                eprintln!("{}", keep_failure(d, i, k, &name, &args));
+            }
+            for (class, what) in bad {
+                broken.push((i, class, format!("{args:?}: {what}")));
             }
             fs::remove_file(d.join(&name)).unwrap();
-            runs += 1;
+            runs[i] += 1;
         }
     }
-    let counts: Vec<String> = CLASSES
-        .iter()
-        .map(|c| format!("{} {c}", broken.iter().filter(|b| b.0 == *c).count()))
-        .collect();
-    eprintln!(
-        "mutated inputs: {runs} cases ({} inputs x {cases}): {}",
-        inputs.len(),
-        counts.join(", ")
-    );
-    assert_eq!(runs, cases * inputs.len());
+    for line in tally(&inputs, &runs, &broken) {
+        eprintln!("{line}");
+    }
+    let want = if only.is_some() {
+        1
+    } else {
+        cases * inputs.len()
+    };
+    assert_eq!(runs.iter().sum::<usize>(), want, "cases run");
     assert!(
         broken.is_empty(),
-        "{} broken: {:#?}",
+        "{} broken (each kept under {}): {:#?}",
         broken.len(),
+        failures_dir().display(),
         &broken[..broken.len().min(20)]
+    );
+}
+
+/// A case is made from its own seed: the same bytes each time, whichever cases ran before it,
+/// and different cases differ.
+#[test]
+fn each_case_is_made_from_its_own_seed() {
+    let seed = b"{\"version\": 1, \"nodes\": [[0.5, 1.25, -3.0], [10, 20, 30]]}".to_vec();
+    let a = mutate(&seed, &mut case_rng(8, 127));
+    let _ = mutate(&seed, &mut case_rng(8, 3));
+    assert_eq!(a, mutate(&seed, &mut case_rng(8, 127)));
+    let distinct: std::collections::HashSet<Vec<u8>> = (0..20)
+        .map(|k| mutate(&seed, &mut case_rng(8, k)))
+        .collect();
+    assert!(distinct.len() > 10, "{} distinct of 20", distinct.len());
+    assert_ne!(
+        mutant_name(1, "plan.json", 5),
+        mutant_name(8, "plan.json", 5)
     );
 }
 
