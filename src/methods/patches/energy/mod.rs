@@ -9,6 +9,7 @@
 pub(crate) mod chamfer;
 pub(crate) mod concavity;
 pub(crate) mod flatness;
+pub(crate) mod nearest2;
 pub(crate) mod normal;
 pub(crate) mod outline;
 pub mod silhouette;

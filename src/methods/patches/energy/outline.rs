@@ -19,6 +19,7 @@
 //! for the 3D Chamfer term). Gradient: `∂E/∂w_j = (2 / V|Q_v|) Σ_{q: j(q) = j} (π_v(w_j) − q)`
 //! mapped back by the view's right and up vectors, then to the controls by `b_k(t_j)`.
 
+pub use super::nearest2::Nearest2;
 use super::silhouette::{boundary, Silhouettes, RES};
 use super::Target;
 use crate::geom::{Point3, Vec3};
@@ -54,53 +55,6 @@ pub struct Mask {
     pub image: raster::Image,
     /// Nearest-point search over the view's outline points.
     pub near: Nearest2,
-}
-
-/// Nearest-point search among 2D points: sorted by x, swept outwards from the query's x
-/// until the x gap alone exceeds the best distance found.
-pub struct Nearest2 {
-    order: Vec<usize>,
-    xs: Vec<f64>,
-    pts: Vec<(f64, f64)>,
-}
-
-impl Nearest2 {
-    /// The search over `pts`.
-    pub fn new(pts: Vec<(f64, f64)>) -> Nearest2 {
-        let mut order: Vec<usize> = (0..pts.len()).collect();
-        order.sort_by(|&a, &b| pts[a].0.total_cmp(&pts[b].0).then(a.cmp(&b)));
-        let xs = order.iter().map(|&i| pts[i].0).collect();
-        Nearest2 { order, xs, pts }
-    }
-
-    /// Index of the point nearest to `q` (lowest index on ties; `usize::MAX` when empty).
-    pub fn nearest(&self, q: (f64, f64)) -> usize {
-        let mut best = (f64::MAX, usize::MAX);
-        let start = self.xs.partition_point(|&x| x < q.0);
-        let visit = |k: usize, best: &mut (f64, usize)| -> bool {
-            let dx = self.xs[k] - q.0;
-            if dx * dx > best.0 {
-                return false;
-            }
-            let j = self.order[k];
-            let d = dx * dx + (self.pts[j].1 - q.1).powi(2);
-            if d < best.0 || (d == best.0 && j < best.1) {
-                *best = (d, j);
-            }
-            true
-        };
-        for k in start..self.xs.len() {
-            if !visit(k, &mut best) {
-                break;
-            }
-        }
-        for k in (0..start).rev() {
-            if !visit(k, &mut best) {
-                break;
-            }
-        }
-        best.1
-    }
 }
 
 /// For every view and outline point, the index `c * SAMPLES_PER_CURVE + s` of the nearest
@@ -384,7 +338,7 @@ mod tests {
         let xmax = o.points[0].iter().map(|q| q.0).fold(f64::MIN, f64::max);
         assert!((xmax - 1.0).abs() < 0.08, "{xmax}");
         let a = o.assign(&t.controls, &t.curves);
-        // The sweep finds the same nearest samples as a brute-force search.
+        // The search finds the same nearest samples as a brute-force search.
         let w = o.samples(&t.controls, &t.curves);
         for ((v, qs), av) in o.views.iter().zip(&o.points).zip(&a) {
             for (q, &j) in qs.iter().zip(av) {

@@ -130,6 +130,13 @@ struct Splat {
     dwy: [f64; 7],
 }
 
+/// The kernel offsets `k` in `0..7` whose pixel `start + k` lies in `0..RES`.
+fn inside(start: i64) -> std::ops::Range<usize> {
+    let lo = (-start).clamp(0, 7) as usize;
+    let hi = (RES as i64 - start).clamp(0, 7) as usize;
+    lo..hi.max(lo)
+}
+
 /// The kernels of every point in every view (`[view][point]`), one view per task: computed
 /// once per evaluation and read by both the splat and its gradient.
 fn splats(views: &[SilView], points: &[Point3]) -> Vec<Vec<Splat>> {
@@ -172,17 +179,22 @@ fn density(
             let inv_px = 1.0 / sv.pixel_area();
             for (i, k) in ks.iter().enumerate() {
                 let a = weights(i) * inv_px;
-                for (dy, wyv) in k.wy.iter().enumerate() {
-                    let py = k.y0 + dy as i64;
-                    if py < 0 || py >= RES as i64 {
-                        continue;
-                    }
-                    for (dx, wxv) in k.wx.iter().enumerate() {
-                        let px = k.x0 + dx as i64;
-                        if px < 0 || px >= RES as i64 {
-                            continue;
-                        }
-                        im[py as usize * RES + px as usize] += a * wxv * wyv;
+                let (xs, ys) = (inside(k.x0), inside(k.y0));
+                if xs.is_empty() {
+                    continue;
+                }
+                // `a w_x` once per column: `a · w_x · w_y` multiplies left to right.
+                let mut aw = [0.0; 7];
+                for (t, w) in aw.iter_mut().zip(&k.wx).skip(xs.start).take(xs.len()) {
+                    *t = a * w;
+                }
+                for dy in ys {
+                    let wyv = k.wy[dy];
+                    let row = (k.y0 + dy as i64) as usize * RES;
+                    let first = (row as i64 + k.x0 + xs.start as i64) as usize;
+                    let px = &mut im[first..first + xs.len()];
+                    for (p, t) in px.iter_mut().zip(&aw[xs.clone()]) {
+                        *p += t * wyv;
                     }
                 }
             }
@@ -271,21 +283,17 @@ fn splat_gradient(sv: &SilView, gdk: &[f64], k: &Splat, area: f64, weight: f64) 
     let a = area * inv_px;
     let (x0, wx, dwx, y0, wy, dwy) = (k.x0, &k.wx, &k.dwx, k.y0, &k.wy, &k.dwy);
     let (mut gx, mut gy, mut gw) = (0.0, 0.0, 0.0);
-    for dy in 0..7 {
-        let py = y0 + dy as i64;
-        if py < 0 || py >= RES as i64 {
-            continue;
-        }
-        let row = py as usize * RES;
-        for dx in 0..7 {
-            let px = x0 + dx as i64;
-            if px < 0 || px >= RES as i64 {
-                continue;
-            }
-            let gd = gdk[row + px as usize];
-            gw += gd * wx[dx] * wy[dy];
+    let xs = inside(x0);
+    let ys = if xs.is_empty() { 0..0 } else { inside(y0) };
+    for dy in ys {
+        let first = ((y0 + dy as i64) * RES as i64 + x0 + xs.start as i64) as usize;
+        let px = &gdk[first..first + xs.len()];
+        // The sums run over (dy, dx) in the same order as a plain double loop.
+        for (dx, &gd) in xs.clone().zip(px) {
+            let gdw = gd * wx[dx];
+            gw += gdw * wy[dy];
             gx += gd * dwx[dx] * wy[dy];
-            gy += gd * wx[dx] * dwy[dy];
+            gy += gdw * dwy[dy];
         }
     }
     (
