@@ -67,6 +67,49 @@ fn cube_keeps_its_twelve_edges_and_loses_face_diagonals() {
 }
 
 #[test]
+fn cube_with_the_defaults_is_its_twelve_edges() {
+    // No --regions: the faces are flat and bounded by creases, so merging stops at the six
+    // faces and the geodesic extremes on the faces are not kept as tips.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cube.json");
+    let net = generate("cube.obj", &[], &out);
+    assert_eq!(net.curves.len(), 12);
+    assert_eq!(net.nodes.len(), 8);
+    assert_eq!(net.meta["regions"], 6);
+    assert_eq!(net.meta["options"]["regions"], "auto");
+    let mut axes = [0; 3];
+    for c in &net.curves {
+        let (a, b) = (c.points[0], *c.points.last().unwrap());
+        let changed: Vec<usize> = (0..3).filter(|&k| (a[k] - b[k]).abs() > 1e-9).collect();
+        assert_eq!(changed.len(), 1, "{a} -> {b}");
+        assert!(((a - b).norm() - 2.0).abs() < 1e-9);
+        axes[changed[0]] += 1;
+        // Every point on the cube's edge: the two unchanged coordinates stay at ±1.
+        for p in &c.points {
+            for k in (0..3).filter(|&k| k != changed[0]) {
+                assert!((p[k].abs() - 1.0).abs() < 1e-9, "{p} off {a} -> {b}");
+            }
+        }
+    }
+    assert_eq!(axes, [4, 4, 4]);
+}
+
+#[test]
+fn organic_model_with_the_defaults_stops_at_forty_regions() {
+    // A smooth torus has no creases and no flat merge left at 40 regions: the default is the
+    // paper's count, as before.
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
+    let auto = generate("torus.obj", &["--triangles", "1500"], &a);
+    let forty = generate("torus.obj", &["--triangles", "1500", "--regions", "40"], &b);
+    assert_eq!(auto.meta["regions"], 40);
+    assert_eq!(auto.meta["options"]["crease_edges"], 0);
+    assert_eq!(auto.curves.len(), forty.curves.len());
+    assert!(auto.curves.len() > 40, "{}", auto.curves.len());
+    assert_eq!(auto.components().len(), 1);
+}
+
+#[test]
 fn same_input_same_bytes_and_obj_overlays_the_model() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.obj"), dir.path().join("b.obj"));
@@ -192,7 +235,8 @@ fn check_properties(name: &str, triangles: usize) {
     };
     assert!(user.iter().any(|&u| u));
     for target in [0, 10] {
-        let r = merge::merge_regions(&work, &topo, &crit, &user, target, &NoProgress);
+        let stop = merge::Stop::Regions(target);
+        let r = merge::merge_regions(&work, &topo, &crit, &user, stop, &NoProgress);
         assert!(
             r.count < work.triangles.len() / 10,
             "{name}: {} regions",
@@ -258,7 +302,7 @@ fn library_generate_reports_figures() {
     let mesh = wireart::mesh::load(&model("torus.obj")).unwrap().mesh;
     let opts = edges::EdgesOptions {
         triangles: 1200,
-        regions: 16,
+        regions: Some(16),
         ..Default::default()
     };
     let r = edges::generate(&mesh, &opts, &NoProgress).unwrap();

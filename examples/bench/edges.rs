@@ -35,7 +35,8 @@ pub fn run(bench: &mut Bench) {
                 work.triangles.len()
             );
             bench.run("edges", &case, || {
-                let r = merge::merge_regions(&work, &topo, &crit, &user, target, &NoProgress);
+                let stop = merge::Stop::Regions(target);
+                let r = merge::merge_regions(&work, &topo, &crit, &user, stop, &NoProgress);
                 let mut m = Map::new();
                 m.insert("regions".into(), json!(r.count));
                 m.insert("merges".into(), json!(r.merges));

@@ -12,9 +12,14 @@ use wireart::{Mesh, WireNetwork};
 #[derive(clap::Args, Debug, Clone)]
 #[command(next_help_heading = "Method edges")]
 pub struct EdgesArgs {
-    /// Stop region merging at this many regions (0: merge while any merge is allowed).
-    #[arg(long, default_value_t = 40)]
-    pub regions: usize,
+    /// Stop region merging at this many regions (0: merge while any merge is allowed). Without
+    /// it: at 40 regions, then on while merges are flat (a planar face is never cut).
+    #[arg(long)]
+    pub regions: Option<usize>,
+    /// Dihedral angle (degrees) above which an edge is a crease: regions never merge across
+    /// it, so it becomes a wire (180: no creases).
+    #[arg(long, default_value_t = 30.0)]
+    pub crease_angle: f64,
     /// Target triangle count of the remeshed model (large inputs are decimated first).
     #[arg(long, default_value_t = 5000)]
     pub triangles: usize,
@@ -45,6 +50,7 @@ pub struct EdgesArgs {
 pub fn options(args: &EdgesArgs) -> anyhow::Result<EdgesOptions> {
     let mut opts = EdgesOptions {
         regions: args.regions,
+        crease_angle_deg: args.crease_angle,
         triangles: args.triangles,
         remesh: !args.no_remesh,
         alpha: args.alpha,
@@ -114,12 +120,13 @@ fn summary(s: &EdgesStats) -> Vec<String> {
         pct(s.distance_mean)
     ));
     out.push(format!(
-        "critical points: {} maxima, {} minima, {} saddles ({} before persistence filter)",
-        s.critical[0], s.critical[1], s.critical[2], s.critical_raw
+        "critical points: {} maxima, {} minima, {} saddles ({} before persistence filter, \
+         {} dropped as not tips: on a crease or a flat face)",
+        s.critical[0], s.critical[1], s.critical[2], s.critical_raw, s.not_tips
     ));
     out.push(format!(
-        "regions: {} ({} components), user edges kept: {}",
-        s.regions, s.components, s.user_edges
+        "regions: {} ({} components), user edges kept: {}, crease edges kept: {}",
+        s.regions, s.components, s.user_edges, s.crease_edges
     ));
     out.push(format!(
         "network: {} segments, {} nodes; smoothed curves within {:.4e} ({:.3}%) of the input",

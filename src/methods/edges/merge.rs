@@ -22,9 +22,16 @@
 //! 3. the shared edges are not one continuous chain (one path or one cycle);
 //! 4. the two regions touch at a vertex that is not on the shared edges.
 //!
-//! Merging removes the shared edges and re-evaluates the merged region's pairs, until
-//! `target_regions` remain or no pair is allowed. A merge that would leave a region with fewer
+//! Merging removes the shared edges and re-evaluates the merged region's pairs, until the
+//! [`Stop`] rule says so or no pair is allowed. A merge that would leave a region with fewer
 //! than three boundary vertices (the last merge of a closed component) is not allowed either.
+//!
+//! Stop rules: the paper stops at a user-given region count "or" when the constraints stop it
+//! ([`Stop::Regions`]). [`Stop::Flat`] (our default) goes to a region count and then on while
+//! the cheapest merge is flat, `C(A ∪ B) ≤ ε`: the merged region's triangle planes stay within
+//! about ε radians of its plane, so a planar face split by the count (a cube's face at 40
+//! regions) is made whole again, while on curved surfaces, where every merge left costs far
+//! more than ε, the count decides as before.
 //!
 //! Speed: a region keeps the moments of its boundary vertices (count, Σp, Σppᵀ), updated from the
 //! shared chain alone, and its triangle planes as a list with exactly coplanar triangles folded
@@ -93,6 +100,31 @@ fn smallest_eigenvector(a: &Matrix3<f64>) -> Vec3 {
     }
     let eig = nalgebra::SymmetricEigen::new(*a);
     eig.eigenvectors.column(eig.eigenvalues.imin()).into_owned()
+}
+
+/// When greedy merging stops (besides when no pair may merge).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stop {
+    /// At this many regions (0: only when no pair may merge).
+    Regions(usize),
+    /// At `regions` regions, then on while the cheapest allowed merge costs at most
+    /// `flat_cost` (Eq. 1).
+    Flat {
+        /// The region count.
+        regions: usize,
+        /// The largest cost ε of a flat merge.
+        flat_cost: f64,
+    },
+}
+
+impl Stop {
+    /// The region count, and the cost up to which merging goes on below it.
+    fn limits(self) -> (usize, f64) {
+        match self {
+            Stop::Regions(n) => (n.max(1), f64::NEG_INFINITY),
+            Stop::Flat { regions, flat_cost } => (regions.max(1), flat_cost),
+        }
+    }
 }
 
 /// Result of region merging.
@@ -515,23 +547,27 @@ impl State<'_> {
     }
 
     /// Pop pairs from `heap` and merge them (dropping stale ones), re-evaluating the merged
-    /// region's pairs, until `target_regions` of `live` regions remain or the heap is empty;
-    /// returns the number of merges.
+    /// region's pairs, until `stop` says so or the heap is empty; returns the number of merges.
     fn run_merges(
         &mut self,
         heap: &mut BinaryHeap<PairCandidate>,
         refused: &mut [usize; 5],
         label: &mut [u32],
-        target_regions: usize,
+        stop: Stop,
         progress: &dyn Progress,
     ) -> usize {
+        let (target, flat_cost) = stop.limits();
         let mut live = label.len();
         let mut merges = 0;
-        while live > target_regions.max(1) {
+        while live > 1 {
             let Some(c) = heap.pop() else { break };
             let (ra, rb) = (&self.regions[c.a as usize], &self.regions[c.b as usize]);
             if !ra.alive || !rb.alive || ra.version != c.va || rb.version != c.vb {
                 continue;
+            }
+            // At the count, only flat merges go on; the cheapest left is not flat: done.
+            if live <= target && c.cost > flat_cost {
+                break;
             }
             let Ok((_, mom)) = self.eval(c.a, c.b) else {
                 continue;
@@ -552,14 +588,14 @@ impl State<'_> {
 }
 
 /// Merge the triangles of `mesh` into regions (see the module docs). `critical` and
-/// `user_edge` are per-vertex and per-edge flags; merging stops at `target_regions` regions
-/// (0: only when no pair may merge).
+/// `user_edge` are per-vertex and per-edge flags; merging stops as `stop` says, or when no
+/// pair may merge.
 pub fn merge_regions(
     mesh: &Mesh,
     topo: &EdgeTopo,
     critical: &[bool],
     user_edge: &[bool],
-    target_regions: usize,
+    stop: Stop,
     progress: &dyn Progress,
 ) -> Regions {
     let nt = mesh.triangles.len();
@@ -594,15 +630,9 @@ pub fn merge_regions(
         }
     }
     let mut label: Vec<u32> = (0..nt as u32).collect();
-    let total = nt.saturating_sub(target_regions) as u64;
+    let total = nt.saturating_sub(stop.limits().0) as u64;
     progress.start("merging", total);
-    let merges = st.run_merges(
-        &mut heap,
-        &mut refused,
-        &mut label,
-        target_regions,
-        progress,
-    );
+    let merges = st.run_merges(&mut heap, &mut refused, &mut label, stop, progress);
     progress.finish();
     let (count, region_of_tri) = renumber(&label);
     Regions {
@@ -642,7 +672,7 @@ mod tests {
         let topo = EdgeTopo::new(&m).unwrap();
         let crit = vec![false; m.vertices.len()];
         let user = vec![false; topo.edges.len()];
-        let r = merge_regions(&m, &topo, &crit, &user, 6, &NoProgress);
+        let r = merge_regions(&m, &topo, &crit, &user, Stop::Regions(6), &NoProgress);
         assert_eq!(r.count, 6);
         let kept: Vec<usize> = (0..topo.edges.len()).filter(|&e| r.retained[e]).collect();
         assert_eq!(kept.len(), 12);
@@ -655,12 +685,38 @@ mod tests {
     }
 
     #[test]
+    fn flat_stop_makes_a_cut_face_whole_and_stops_at_the_edges() {
+        // With no creases marked, the count alone cuts the cube's faces; the flat rule merges
+        // on past the count to the six faces and no further.
+        let m = testmesh::cube(4);
+        let topo = EdgeTopo::new(&m).unwrap();
+        let crit = vec![false; m.vertices.len()];
+        let user = vec![false; topo.edges.len()];
+        let count = merge_regions(&m, &topo, &crit, &user, Stop::Regions(40), &NoProgress);
+        assert_eq!(count.count, 40);
+        let flat = Stop::Flat {
+            regions: 40,
+            flat_cost: 0.01,
+        };
+        let r = merge_regions(&m, &topo, &crit, &user, flat, &NoProgress);
+        assert_eq!(r.count, 6);
+        assert_eq!(r.retained.iter().filter(|&&k| k).count(), 12 * 4);
+        // A count below the faces still wins: the flat rule only merges on.
+        let few = Stop::Flat {
+            regions: 3,
+            flat_cost: 0.01,
+        };
+        let r = merge_regions(&m, &topo, &crit, &user, few, &NoProgress);
+        assert!((3..6).contains(&r.count), "{}", r.count);
+    }
+
+    #[test]
     fn flat_grid_merges_to_its_border() {
         let m = testmesh::grid(6);
         let topo = EdgeTopo::new(&m).unwrap();
         let crit = vec![false; m.vertices.len()];
         let user = vec![false; topo.edges.len()];
-        let r = merge_regions(&m, &topo, &crit, &user, 0, &NoProgress);
+        let r = merge_regions(&m, &topo, &crit, &user, Stop::Regions(0), &NoProgress);
         assert_eq!(r.count, 1);
         for e in 0..topo.edges.len() {
             assert_eq!(r.retained[e], topo.is_boundary_edge(e));
@@ -676,7 +732,7 @@ mod tests {
         let mut user = vec![false; topo.edges.len()];
         let ue = topo.find_edge(1, 8).unwrap(); // a diagonal near a corner
         user[ue] = true;
-        let r = merge_regions(&m, &topo, &crit, &user, 0, &NoProgress);
+        let r = merge_regions(&m, &topo, &crit, &user, Stop::Regions(0), &NoProgress);
         assert!(r.retained[ue]);
         assert!(topo
             .vertex_edges(24)

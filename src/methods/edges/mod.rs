@@ -9,7 +9,11 @@
 //!    input. The remeshed vertices lie on the input surface, so the network is in the input's
 //!    coordinates.
 //! 2. **Critical points** ([`critical`], Zhou & Huang 2004) of the geodesic distance from a root.
-//! 3. **Greedy region merging** ([`merge`], Eq. 1 and the four constraints).
+//!    Critical points on a crease or a flat face are not tips and are dropped ([`crease`]).
+//! 3. **Greedy region merging** ([`merge`], Eq. 1 and the four constraints), never across a
+//!    crease (an edge whose dihedral angle exceeds `crease_angle_deg`, kept like a user edge);
+//!    by default to [`DEFAULT_REGIONS`] regions and then on while merges are flat
+//!    ([`merge::Stop::Flat`]), so a CAD part's flat faces are not cut.
 //! 4. **Edge segments** ([`segments`]): retained edges as chains between junctions and critical
 //!    points — the curves of the wire network.
 //! 5. **Wire composition counts**: the Euler lower bound per component, recorded in the meta.
@@ -19,6 +23,7 @@
 // Index loops read more clearly than iterator chains in this numeric code.
 #![allow(clippy::needless_range_loop)]
 
+pub mod crease;
 pub mod critical;
 pub mod keep;
 pub mod merge;
@@ -131,8 +136,12 @@ pub enum EdgesError {
 /// Options of method `edges`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdgesOptions {
-    /// Stop merging at this many regions (0: only when no merge is allowed).
-    pub regions: usize,
+    /// Stop merging at this many regions (0: only when no pair may merge); `None`: at
+    /// [`DEFAULT_REGIONS`] and then on while merges are flat (see [`merge::Stop::Flat`]).
+    pub regions: Option<usize>,
+    /// Dihedral angle (degrees) above which an edge of the working mesh is a crease: merging
+    /// never crosses it, so it is a curve of the network (180: no creases).
+    pub crease_angle_deg: f64,
     /// Target triangle count of the remeshed model.
     pub triangles: usize,
     /// Remesh (and decimate large inputs) first.
@@ -162,7 +171,8 @@ pub struct EdgesOptions {
 impl Default for EdgesOptions {
     fn default() -> Self {
         EdgesOptions {
-            regions: 40,
+            regions: None,
+            crease_angle_deg: 30.0,
             triangles: 5000,
             remesh: true,
             remesh_iterations: 5,
@@ -177,6 +187,16 @@ impl Default for EdgesOptions {
             model_name: "model".into(),
         }
     }
+}
+
+/// The region count of the default stop rule: the paper's figures show some tens of regions,
+/// and on curved surfaces fewer regions lose silhouette (measured in the README).
+pub const DEFAULT_REGIONS: usize = 40;
+
+/// The Eq. (1) cost of a flat merge, 2·sin(θ/2) for θ = [`crease::FLAT_DEG`]: the distance
+/// between two unit normals that far apart.
+pub fn flat_cost() -> f64 {
+    2.0 * (crease::FLAT_DEG.to_radians() / 2.0).sin()
 }
 
 /// Figures of one run.
@@ -202,6 +222,10 @@ pub struct EdgesStats {
     pub critical_raw: usize,
     /// Kept maxima, minima, saddles.
     pub critical: [usize; 3],
+    /// Kept critical points dropped as not tips (on a crease or a flat face).
+    pub not_tips: usize,
+    /// Crease edges of the working mesh.
+    pub crease_edges: usize,
     /// Regions after merging.
     pub regions: usize,
     /// Merge evaluations refused by constraints 1–4 and for an empty boundary.
@@ -248,6 +272,12 @@ fn check_options(o: &EdgesOptions) -> Result<(), EdgesError> {
     if !(0.0..180.0).contains(&o.feature_angle_deg) {
         return bad("feature-angle", "must be between 0 and 180 degrees");
     }
+    if !(o.crease_angle_deg > 0.0 && o.crease_angle_deg <= 180.0) {
+        return bad(
+            "crease-angle",
+            "must be above 0 and at most 180 degrees (180: no creases)",
+        );
+    }
     Ok(())
 }
 
@@ -274,9 +304,13 @@ pub fn generate(
         triangles: e.triangles,
     })?;
     stats.components = topo.components;
-    // Step 2: critical points.
+    // Step 2: critical points, without those that are not tips; the creases.
     let cp = critical::critical_points(&work, &topo, opts.persistence);
-    let crit = cp.mask(work.vertices.len());
+    let dihedral = crease::dihedral_angles(&work, &topo);
+    let creases = crease::crease_edges(&work, &topo, &dihedral, opts.crease_angle_deg);
+    stats.crease_edges = creases.iter().filter(|&&c| c).count();
+    let crit = crease::tip_mask(&topo, &cp.mask(work.vertices.len()), &creases, &dihedral);
+    stats.not_tips = cp.points.len() - crit.iter().filter(|&&c| c).count();
     stats.critical_raw = cp.raw_count;
     stats.critical = [
         cp.count(CriticalKind::Maximum),
@@ -287,8 +321,16 @@ pub fn generate(
     // Step 7 (needed by 3): user edges.
     let user = user_edges(&work, &topo, opts, stats.diagonal)?;
     stats.user_edges = user.iter().filter(|&&u| u).count();
-    // Step 3: region merging.
-    let regions = merge::merge_regions(&work, &topo, &crit, &user, opts.regions, progress);
+    // Step 3: region merging, never across a user edge or a crease.
+    let kept: Vec<bool> = user.iter().zip(&creases).map(|(&u, &c)| u || c).collect();
+    let stop = match opts.regions {
+        Some(n) => merge::Stop::Regions(n),
+        None => merge::Stop::Flat {
+            regions: DEFAULT_REGIONS,
+            flat_cost: flat_cost(),
+        },
+    };
+    let regions = merge::merge_regions(&work, &topo, &crit, &kept, stop, progress);
     stats.regions = regions.count;
     stats.refused = regions.refused;
     watch.lap(&mut stats, "merge");
@@ -461,10 +503,63 @@ fn write_meta(
     m.insert(
         "options".into(),
         json!({
-            "regions": opts.regions, "triangles": opts.triangles, "remesh": opts.remesh,
+            "regions": opts.regions.map_or(json!("auto"), |n| json!(n)),
+            "crease_angle_deg": opts.crease_angle_deg, "crease_edges": stats.crease_edges,
+            "triangles": opts.triangles, "remesh": opts.remesh,
             "persistence": opts.persistence, "alpha": opts.alpha,
             "smooth_iterations": opts.smooth_iterations, "feature_angle_deg": opts.feature_angle_deg,
             "user_edges": stats.user_edges,
         }),
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::progress::NoProgress;
+
+    /// Distance from `p` to the segment from `a` to `b`.
+    fn to_segment(p: &Point3, a: &Point3, b: &Point3) -> f64 {
+        let ab = b - a;
+        let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+        (p - (a + ab * t)).norm()
+    }
+
+    #[test]
+    fn house_creases_are_its_wires_with_the_defaults() {
+        let mesh = testmesh::house(4);
+        let opts = EdgesOptions {
+            triangles: 1500,
+            ..Default::default()
+        };
+        let r = generate(&mesh, &opts, &NoProgress).unwrap();
+        // 7 faces, 15 creases between 10 corners: one straight curve per crease.
+        assert_eq!(r.stats.regions, 7);
+        assert_eq!(r.network.nodes.len(), 10);
+        assert_eq!(r.network.curves.len(), 15);
+        let mut lengths = Vec::new();
+        for c in &r.network.curves {
+            let (a, b) = (c.points[0], *c.points.last().unwrap());
+            for p in &c.points {
+                assert!(to_segment(p, &a, &b) < 1e-6, "{p} off {a} -> {b}");
+            }
+            lengths.push((a - b).norm());
+        }
+        // Four rakes √(1 + 0.25); ridge, eaves, wall corners and bottom edges 2.
+        lengths.sort_by(f64::total_cmp);
+        let want = [[1.25f64.sqrt(); 4].as_slice(), &[2.0; 11]].concat();
+        assert_eq!(lengths.len(), want.len());
+        for (got, want) in lengths.iter().zip(&want) {
+            assert!((got - want).abs() < 1e-6, "{lengths:?}");
+        }
+        // Turning creases off and asking for 40 regions cuts the faces again.
+        let off = EdgesOptions {
+            crease_angle_deg: 180.0,
+            regions: Some(40),
+            ..opts
+        };
+        let r = generate(&mesh, &off, &NoProgress).unwrap();
+        assert_eq!(r.stats.regions, 40);
+        assert!(r.network.curves.len() > 15);
+    }
 }

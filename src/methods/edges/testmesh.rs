@@ -147,3 +147,15 @@ pub fn cube(n: usize) -> Mesh {
     }
     m
 }
+
+/// A house: [`cube`] with its top face lifted into a gable roof (ridge along y at x = 0,
+/// 0.5 high), a small CAD-like part of 7 planar faces meeting at 15 creases (10 corners).
+pub fn house(n: usize) -> Mesh {
+    let mut m = cube(n);
+    for p in &mut m.vertices {
+        if p.z > 0.999 {
+            p.z += 0.5 * (1.0 - p.x.abs());
+        }
+    }
+    m
+}
