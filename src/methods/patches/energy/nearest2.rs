@@ -7,7 +7,8 @@
 //! cells at Chebyshev distance `r`, and stops once the best squared distance `d*` found is
 //! below `g²`, where `g` is the distance from the query to the outside of the `(2r + 1)²`
 //! block visited so far (sides at the grid's border do not count: nothing lies beyond
-//! them). Every point not visited is farther than `g`, so the answer is the exact minimum of
+//! them). A cell whose box is farther from the query than `d*` is skipped. Every point not
+//! visited is farther than `g` (or than `d*`), so the answer is the exact minimum of
 //! `(d, index)`: the nearest point, the lowest index on ties, as a brute-force scan gives.
 
 /// Nearest-point search among 2D points (see the module documentation).
@@ -20,9 +21,11 @@ pub struct Nearest2 {
     inv: f64,
     nx: usize,
     ny: usize,
-    /// Cell `c` holds `items[start[c]..start[c + 1]]`, ascending.
+    /// Cell `c` holds `items[start[c]..start[c + 1]]`, ascending, at `at[start[c]..]`.
     start: Vec<u32>,
     items: Vec<u32>,
+    /// The points in `items` order (read in sequence by a query).
+    at: Vec<(f64, f64)>,
 }
 
 /// Relative margin of the stopping test, far above the rounding of the cell arithmetic.
@@ -60,6 +63,7 @@ impl Nearest2 {
             ny,
             start: vec![0; nx * ny + 1],
             items: Vec::new(),
+            at: Vec::new(),
         };
         grid.bucket();
         grid
@@ -80,6 +84,7 @@ impl Nearest2 {
             self.items[next[c] as usize] = i as u32;
             next[c] += 1;
         }
+        self.at = self.items.iter().map(|&i| self.pts[i as usize]).collect();
     }
 
     /// Column and row of the cell holding `p` (clamped to the grid).
@@ -95,13 +100,26 @@ impl Nearest2 {
         cy * self.nx + cx
     }
 
-    /// Fold the points of cell `(x, y)` into `best` (squared distance, index).
+    /// Fold the points of cell `(x, y)` into `best` (squared distance, index), unless the
+    /// whole cell is farther from `q` than `best`.
     fn visit(&self, x: usize, y: usize, q: (f64, f64), best: &mut (f64, usize)) {
+        // Distance from q to the cell's box, per axis, less the margin.
+        let (x0, y0) = (self.lo.0 + x as f64 * self.h, self.lo.1 + y as f64 * self.h);
+        let bx = (x0 - q.0).max(q.0 - (x0 + self.h)).max(0.0);
+        let by = (y0 - q.1).max(q.1 - (y0 + self.h)).max(0.0);
+        let (bx, by) = (
+            (bx - MARGIN * self.h).max(0.0),
+            (by - MARGIN * self.h).max(0.0),
+        );
+        if bx * bx + by * by > best.0 {
+            return;
+        }
         let c = y * self.nx + x;
-        for &j in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+        let range = self.start[c] as usize..self.start[c + 1] as usize;
+        for (&j, p) in self.items[range.clone()].iter().zip(&self.at[range]) {
             let j = j as usize;
-            let dx = self.pts[j].0 - q.0;
-            let d = dx * dx + (self.pts[j].1 - q.1).powi(2);
+            let dx = p.0 - q.0;
+            let d = dx * dx + (p.1 - q.1).powi(2);
             if d < best.0 || (d == best.0 && j < best.1) {
                 *best = (d, j);
             }
