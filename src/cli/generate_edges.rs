@@ -13,7 +13,7 @@ use wireart::{Mesh, WireNetwork};
 #[command(next_help_heading = "Method edges")]
 pub struct EdgesArgs {
     /// Stop region merging at this many regions (0: merge while any merge is allowed). Without
-    /// it: at 40 regions, then on while merges are flat (a planar face is never cut).
+    /// it: at 40 regions, then on while merges are flat (the count does not cut a flat face).
     #[arg(long)]
     pub regions: Option<usize>,
     /// Dihedral angle (degrees) above which an edge is a crease: regions never merge across
