@@ -133,6 +133,33 @@ fn bad_inputs_get_clear_messages() {
     );
 }
 
+/// The cube with one vertex moved to x = 1e9 (issue 17; it used to abort in remeshing, then
+/// took 10 s): refused before remeshing, naming the file and the edge, with what to do.
+#[test]
+fn a_stray_vertex_far_out_is_refused_before_remeshing() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(model("cube.obj")).unwrap();
+    let first = text.lines().find(|l| l.starts_with("v ")).unwrap();
+    let far = first.replacen(first.split_whitespace().nth(1).unwrap(), "1e9", 1);
+    let needle = dir.path().join("needle.obj");
+    std::fs::write(&needle, text.replacen(first, &far, 1)).unwrap();
+    let out = dir.path().join("n.json");
+    let o = wireart(&[
+        "generate",
+        needle.to_str().unwrap(),
+        "-q",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    for want in ["needle.obj", "1000000000", "stray vertex", "--no-remesh"] {
+        assert!(err.contains(want), "{want}: {err}");
+    }
+    assert!(!out.exists());
+}
+
 #[test]
 fn keep_edges_survive_merging() {
     let dir = tempfile::tempdir().unwrap();

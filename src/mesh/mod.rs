@@ -91,4 +91,5 @@ impl Mesh {
 }
 
 pub(crate) mod decimate;
+pub mod needle;
 pub mod remesh;

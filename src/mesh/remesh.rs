@@ -695,9 +695,7 @@ pub fn remesh(
     opts: &RemeshOptions,
     progress: &dyn Progress,
 ) -> Mesh {
-    let area = reference.area();
-    let n = opts.target_triangles.max(4) as f64;
-    let target = (4.0 * area / (3f64.sqrt() * n)).sqrt();
+    let target = super::needle::target_edge(reference.area(), opts.target_triangles);
     if target.is_nan() || target <= 0.0 {
         return work.clone();
     }

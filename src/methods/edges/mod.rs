@@ -31,6 +31,7 @@ pub mod topo;
 
 use crate::geom::Point3;
 use crate::mesh::decimate::decimate;
+use crate::mesh::needle::needle;
 use crate::mesh::remesh::{self, RemeshOptions, SurfaceIndex};
 use crate::mesh::Mesh;
 use crate::network::{Curve, WireNetwork};
@@ -47,6 +48,24 @@ pub enum EdgesError {
     Empty {
         /// The input's name.
         name: String,
+    },
+    /// An edge remeshing cannot bring to its target length ([`crate::mesh::needle`]).
+    #[error(
+        "{name}: an edge {length:.4e} units long, from ({from}) to ({to}), is too long to remesh to edges of {target:.4e} (--triangles {triangles}): the model is a needle or has a stray vertex far from the rest; remove it, or run with --no-remesh"
+    )]
+    Needle {
+        /// The input's name.
+        name: String,
+        /// The edge's ends, as `x, y, z`.
+        from: String,
+        /// The far end.
+        to: String,
+        /// Its length, model units.
+        length: f64,
+        /// The remesher's target edge length.
+        target: f64,
+        /// The target triangle count.
+        triangles: usize,
     },
     /// A triangle index is out of range.
     #[error("{name}: a triangle refers to vertex {vertex} but the mesh has {vertices} vertices")]
@@ -347,6 +366,16 @@ fn prepare_surface(
             stats.decimated_triangles = work.triangles.len();
             watch.lap(stats, "decimate");
         }
+        if let Some(n) = needle(&work, clean.area(), opts.triangles) {
+            return Err(EdgesError::Needle {
+                name: opts.model_name.clone(),
+                from: point_text(&n.from),
+                to: point_text(&n.to),
+                length: n.length,
+                target: n.target,
+                triangles: opts.triangles,
+            });
+        }
         let ro = RemeshOptions {
             target_triangles: opts.triangles,
             iterations: opts.remesh_iterations,
@@ -361,6 +390,12 @@ fn prepare_surface(
     }
     stats.remeshed_triangles = work.triangles.len();
     Ok((index, work))
+}
+
+/// `p` as `x, y, z`, each in its shortest form.
+fn point_text(p: &Point3) -> String {
+    let c = crate::geom::compact;
+    format!("{}, {}, {}", c(p.x), c(p.y), c(p.z))
 }
 
 /// Step 7: the user's keep-edges snapped onto `work`'s edges, within twice the mean edge
