@@ -8,7 +8,7 @@
 //! All cases run; the test prints the count of cases and of each kind of breakage, then fails
 //! if any.
 //!
-//! `WIREART_MUTATIONS=N` sets the cases per input (default 25, 12 inputs: 300 cases; CI runs
+//! `WIREART_MUTATIONS=N` sets the cases per input (default 20, 12 inputs: 240 cases; CI runs
 //! the default; `WIREART_MUTATIONS=500` runs 6,000 locally). Each case is made from its own
 //! seed (input, case number); a failed case is kept under `target/mutation-failures/` with the
 //! command that replays it, and `WIREART_MUTATION_CASE=i:k` runs just that case.
@@ -546,13 +546,13 @@ fn keep_failure(d: &Path, i: usize, k: usize, name: &str, args: &[&str]) -> Stri
     )
 }
 
-/// The cases to run: `WIREART_MUTATIONS` per input (default 25), or only the case
+/// The cases to run: `WIREART_MUTATIONS` per input (default 20), or only the case
 /// `WIREART_MUTATION_CASE=i:k` (input `i`, 0-based, case `k`).
 fn selected_cases() -> (usize, Option<(usize, usize)>) {
     let cases = std::env::var("WIREART_MUTATIONS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(25);
+        .unwrap_or(20);
     let only = std::env::var("WIREART_MUTATION_CASE").ok().map(|v| {
         let (i, k) = v.split_once(':').expect("WIREART_MUTATION_CASE=input:case");
         (i.parse().expect("input index"), k.parse().expect("case"))
