@@ -201,3 +201,84 @@ fn every_part_of_a_ten_part_model_gets_curves() {
         assert!(curves >= 1, "part {k} ({:?}) has no curve", b);
     }
 }
+
+/// An OBJ of axis-aligned boxes `(centre, half side)`, each a closed mesh of 12 triangles
+/// wound outwards.
+fn boxes_obj(boxes: &[([f64; 3], f64)]) -> String {
+    let mut text = String::new();
+    for (c, h) in boxes {
+        for i in 0..8 {
+            let corner: Vec<String> = (0..3)
+                .map(|k| format!("{}", c[k] + if (i >> k) & 1 == 1 { *h } else { -*h }))
+                .collect();
+            text += &format!("v {}\n", corner.join(" "));
+        }
+    }
+    for b in 0..boxes.len() {
+        for q in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
+            let v = |k: usize| 8 * b + q[k] + 1;
+            text += &format!(
+                "f {} {} {}\nf {} {} {}\n",
+                v(0),
+                v(1),
+                v(2),
+                v(0),
+                v(2),
+                v(3)
+            );
+        }
+    }
+    text
+}
+
+#[test]
+fn a_two_box_model_keeps_both_boxes() {
+    // The small box has 4% of the large one's area: below the 5% under which an open scrap
+    // is dropped, but a closed part is kept, fitted and given its share of the curves.
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("two-boxes.obj");
+    let boxes = [([0.0, 0.0, 0.0], 1.0), ([3.0, 0.5, 0.0], 0.2)];
+    std::fs::write(&model, boxes_obj(&boxes)).unwrap();
+    let out = dir.path().join("two.json");
+    let o = bin()
+        .arg("-q")
+        .arg("generate")
+        .arg(&model)
+        .args([
+            "--method",
+            "patches",
+            "--iterations",
+            "24",
+            "--points",
+            "512",
+        ])
+        .args(["--refine", "0", "--curves", "12", "-o"])
+        .arg(&out)
+        .output()
+        .expect("run wireart");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = read_json(&out);
+    assert_eq!(v["meta"]["parts"], 2);
+    let net = wireart::WireNetwork::read(&out).unwrap();
+    assert_eq!(net.components().len(), 2, "one network per box");
+    assert!(net.curves.len() <= 12, "{} curves", net.curves.len());
+    // Each box is drawn: curves near it that span at least half of its side.
+    for (c, h) in boxes {
+        let near = |p: &wireart::geom::Point3| (0..3).all(|k| (p[k] - c[k]).abs() <= 1.5 * h);
+        let pts: Vec<_> = net
+            .curves
+            .iter()
+            .filter(|cv| cv.points.iter().all(near))
+            .flat_map(|cv| cv.points.iter().copied())
+            .collect();
+        let b = wireart::geom::Aabb::from_points(pts.iter()).expect("curves at the box");
+        assert!(b.max_side() >= h, "box at {c:?} drawn {b:?}");
+    }
+}

@@ -3,7 +3,8 @@
 //!
 //! Parts are the mesh's pieces connected through shared vertices ([`Topology::parts`]);
 //! parts smaller than a fraction of the largest part's area are ignored (a far-away stray
-//! triangle must not shrink the model). The kept parts' bounding box is mapped to [−1, 1]
+//! triangle must not shrink the model), closed parts only below [`MIN_CLOSED_FRACTION`] (a
+//! small closed part is a solid of the model, drawn like any other). The kept parts' bounding box is mapped to [−1, 1]
 //! along its longest side (centred, uniform scale). Samples: `crate::mesh::sample`
 //! (area-uniform, ChaCha8-seeded) on the sub-mesh of the kept parts, whose closed parts with
 //! negative enclosed volume are re-wound first so that every normal points outwards.
@@ -46,10 +47,11 @@ impl Normalisation {
     }
 }
 
-/// The parts of `mesh` whose area is at least `min_fraction` of the largest part's.
+/// The parts of `mesh` whose area is at least `min_fraction` of the largest part's (a closed
+/// part: at least the smaller of `min_fraction` and [`MIN_CLOSED_FRACTION`]).
 pub fn parts(mesh: &Mesh, min_fraction: f64) -> Vec<Part> {
     let topo = Topology::new(mesh);
-    let mut out: Vec<Part> = topo
+    let out: Vec<Part> = topo
         .parts
         .iter()
         .map(|group| {
@@ -82,9 +84,30 @@ pub fn parts(mesh: &Mesh, min_fraction: f64) -> Vec<Part> {
         })
         .collect();
     let largest = out.iter().map(|p| p.area).fold(0.0, f64::max);
-    out.retain(|p| p.area > 0.0 && p.area >= min_fraction * largest);
-    out
+    // A closed part is a solid someone modelled, however small; an open scrap is kept only
+    // at `min_fraction`.
+    let closed: Vec<bool> = topo
+        .parts
+        .iter()
+        .map(|group| group.iter().all(|&c| topo.components[c].closed))
+        .collect();
+    out.into_iter()
+        .zip(closed)
+        .filter(|(p, closed)| {
+            let fraction = if *closed {
+                min_fraction.min(MIN_CLOSED_FRACTION)
+            } else {
+                min_fraction
+            };
+            p.area > 0.0 && p.area >= fraction * largest
+        })
+        .map(|(p, _)| p)
+        .collect()
 }
+
+/// Closed parts are kept down to this fraction of the largest part's area (for a sphere,
+/// a radius of 4.5% of the largest one's: a 7 mm bead beside a 150 mm body).
+pub const MIN_CLOSED_FRACTION: f64 = 0.002;
 
 /// The normalisation of the kept parts, or `None` when they span no distance.
 pub fn normalisation(mesh: &Mesh, parts: &[Part]) -> Option<Normalisation> {

@@ -27,13 +27,18 @@
 
 pub(crate) mod coons;
 pub mod energy;
+pub(crate) mod form;
+pub(crate) mod graph;
 pub mod input;
 pub mod optim;
 pub mod parts;
 pub(crate) mod refill;
 pub(crate) mod refine;
 pub mod saliency;
+pub(crate) mod scene;
+pub(crate) mod share;
 pub mod template;
+pub(crate) mod tidy;
 pub(crate) mod trim;
 
 use crate::geom::{is_finite, Point3, Vec3};

@@ -13,12 +13,39 @@
 //! deletion), exact greedy otherwise. With [`TrimOptions::joined`] (the default) the
 //! curves are counted as the output network has them, after chains through degree-2 nodes
 //! are joined into one curve ([`joined_count`]); otherwise as template curves.
+//!
+//! Ours (issue 20): a model of several parts shares the `curves` among them by their visual
+//! weight, and a part stops losing curves at its share ([`super::share`]); a curve that cuts
+//! across the silhouette's interior in most views is deleted sooner ([`super::form`]); a
+//! last pass removes loose ends that do not earn their place, stubs and doubled wires
+//! ([`super::tidy`]).
 
-use super::refill::{self, Base};
+use super::form;
+pub use super::graph::components;
+use super::graph::Graph;
+use super::refill::Base;
+use super::scene::Drawing;
+pub use super::scene::Scene;
+use super::share::Shares;
+use super::tidy::{self, TidyOptions};
 use crate::geom::Point3;
+#[cfg(test)]
 use crate::geom::UnionFind;
-use crate::raster::{self, Frame, Image, View};
 use rayon::prelude::*;
+
+impl Scene {
+    /// The scene of the triangles `(vertices, triangles)` at the resolution, wire radius and
+    /// closing of `opts`.
+    pub fn new(vertices: &[Point3], triangles: &[[usize; 3]], opts: &TrimOptions) -> Scene {
+        Scene::with_sizes(
+            vertices,
+            triangles,
+            opts.resolution,
+            opts.wire_radius,
+            opts.close,
+        )
+    }
+}
 
 /// Options of the trimming.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +67,18 @@ pub struct TrimOptions {
     /// best, instead of re-scoring every candidate at every deletion (all are re-scored at
     /// every 4th deletion).
     pub lazy: bool,
+    /// The pass after the greedy deletions that removes loose ends, stubs and doubled wires
+    /// (with [`TrimOptions::joined`] only: it counts curves as the output has them).
+    pub tidy: TidyOptions,
+    /// `μ`: a curve that cuts across the silhouette's interior in most views
+    /// ([`super::form`]) is deleted as if its deletion scored `μ · w(c)` higher; 0 turns it
+    /// off.
+    pub form: f64,
+    /// Share the curves among the template graph's parts by their visual weight, each part
+    /// trimmed to its share ([`super::share`]); off: one budget for all. Measured with the
+    /// tidying: teapot 0.931 → 0.918, the ten-part examples 0.912 → 0.899 and 0.885 →
+    /// 0.860 (small parts left as trees), so off until the greedy keeps small parts closed.
+    pub share_by_weight: bool,
 }
 
 impl Default for TrimOptions {
@@ -52,6 +91,11 @@ impl Default for TrimOptions {
             close: 0.015,
             joined: true,
             lazy: true,
+            tidy: TidyOptions::default(),
+            // Measured on the 14 shared models at μ = 0.004: mean IoU 0.9358 → 0.9331,
+            // plate-holes −0.015; off until a better measure of "across" is found.
+            form: 0.0,
+            share_by_weight: false,
         }
     }
 }
@@ -70,30 +114,10 @@ pub struct Trimmed {
 /// The lazy greedy re-scores every candidate at every `REFRESH`-th deletion.
 const REFRESH: usize = 4;
 
-/// Number of connected components of the graph of `curves[i]` for kept `i` (nodes without
-/// a kept curve do not count).
-pub fn components(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> usize {
-    let mut uf = UnionFind::new(n_nodes);
-    let mut used = vec![false; n_nodes];
-    for (i, &(a, b)) in ends.iter().enumerate() {
-        if kept[i] {
-            uf.union(a, b);
-            used[a] = true;
-            used[b] = true;
-        }
-    }
-    let mut roots: Vec<usize> = (0..n_nodes)
-        .filter(|&v| used[v])
-        .map(|v| uf.find(v))
-        .collect();
-    roots.sort_unstable();
-    roots.dedup();
-    roots.len()
-}
-
 /// Number of curves of the kept network once every chain through degree-2 nodes is joined
 /// into one curve: `E − D₂ + L`, with `E` kept curves, `D₂` nodes of degree 2 and `L` the
 /// components that are closed loops of degree-2 nodes only (each stays one closed curve).
+#[cfg(test)]
 pub fn joined_count(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> usize {
     let mut deg = vec![0usize; n_nodes];
     let mut uf = UnionFind::new(n_nodes);
@@ -123,73 +147,6 @@ pub fn joined_count(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> u
     edges - d2 + loops
 }
 
-/// The trimming views with their frames, the target's silhouettes and the drawing sizes
-/// of the [`TrimOptions`] it was built with: rendered once, shared by [`trim`] and by every
-/// [`Scene::score`] of the refinement.
-pub struct Scene {
-    res: usize,
-    radius: f64,
-    close: usize,
-    views: Vec<View>,
-    frames: Vec<Frame>,
-    targets: Vec<Image>,
-}
-
-impl Scene {
-    /// The scene of the triangles `(vertices, triangles)` at the resolution, wire radius and
-    /// closing of `opts`.
-    pub fn new(vertices: &[Point3], triangles: &[[usize; 3]], opts: &TrimOptions) -> Scene {
-        let res = opts.resolution.max(16);
-        // Thin wires would fall between pixel centres and leak the fill: at least 0.75 px.
-        let radius = (opts.wire_radius * res as f64).max(0.75);
-        let close = ((opts.close * res as f64).round() as usize).max(1);
-        let views: Vec<View> = raster::trim_views();
-        let frames: Vec<Frame> = views.iter().map(|v| Frame::fit(v, vertices, res)).collect();
-        let targets = views
-            .par_iter()
-            .zip(&frames)
-            .map(|(v, f)| raster::render_triangles(vertices, triangles, v, f))
-            .collect();
-        Scene {
-            res,
-            radius,
-            close,
-            views,
-            frames,
-            targets,
-        }
-    }
-
-    /// The trimming score of the drawing of `polylines`: the mean over the 9 trimming views
-    /// of the IoU between the filled outer contour of the drawing and the target's
-    /// silhouette.
-    pub fn score(&self, polylines: &[Vec<Point3>]) -> f64 {
-        // One view per task, summed in view order.
-        let per_view: Vec<f64> = self
-            .views
-            .par_iter()
-            .zip(&self.frames)
-            .zip(&self.targets)
-            .map(|((v, f), target)| {
-                let lines = polylines.iter().map(|p| p.as_slice());
-                let drawing = raster::render_polylines(lines, v, f, self.radius);
-                raster::iou(&raster::fill_outer_contour(&drawing, self.close), target)
-            })
-            .collect();
-        mean_in_order(&per_view)
-    }
-}
-
-/// `Σ v / n` summed from the first value to the last (0.0 + v₀ + v₁ + …), so that a
-/// parallel evaluation reduces like the sequential loop it replaced.
-fn mean_in_order(values: &[f64]) -> f64 {
-    let mut sum = 0.0;
-    for v in values {
-        sum += v;
-    }
-    sum / values.len() as f64
-}
-
 /// Trim `polylines` (one per curve, with end nodes `ends`) against the silhouettes of
 /// `sc` (built with the drawing sizes of `opts`).
 pub fn trim(
@@ -200,29 +157,85 @@ pub fn trim(
     opts: &TrimOptions,
 ) -> Trimmed {
     let drawing = Drawing::new(polylines, sc);
-    let mut kept = vec![true; polylines.len()];
-    let mut cov = drawing.cover(&kept);
-    let initial = drawing.score(&cov);
-    let mut current = initial;
+    let all = vec![true; polylines.len()];
+    let initial = drawing.score(&drawing.cover(&all));
     let graph = Graph {
         ends,
         n_nodes,
-        comps: components(ends, &kept, n_nodes),
+        comps: components(ends, &all, n_nodes),
     };
-    let count = |kept: &[bool]| {
-        if opts.joined {
-            joined_count(ends, kept, n_nodes)
-        } else {
-            kept.iter().filter(|&&k| k).count()
-        }
+    // One budget for the whole graph, or each part's share of the curves by its visual
+    // weight ([`super::share`]).
+    let shares = if opts.share_by_weight {
+        let mut shares = Shares::parts(ends, n_nodes, opts.curves);
+        let weights = drawing.part_areas(ends, &shares);
+        shares.allocate(&weights, opts.curves);
+        shares
+    } else {
+        Shares::whole(n_nodes, opts.curves)
     };
+    // Curves across the interior go sooner ([`super::form`]).
+    let bonus: Vec<f64> = if opts.form > 0.0 {
+        form::across(&drawing)
+            .iter()
+            .map(|w| opts.form * w)
+            .collect()
+    } else {
+        vec![0.0; polylines.len()]
+    };
+    let (kept, current) = greedy(&drawing, &graph, &shares, &bonus, initial, opts);
+    // Loose ends, stubs and doubled wires (ours, [`super::tidy`]).
+    let (kept, current) = if opts.tidy.enabled && opts.joined {
+        tidy::tidy(
+            &drawing, &graph, &shares, polylines, kept, &bonus, &opts.tidy,
+        )
+    } else {
+        (kept, current)
+    };
+    Trimmed {
+        kept: (0..kept.len()).filter(|&i| kept[i]).collect(),
+        initial_score: initial,
+        score: current,
+    }
+}
+
+/// The greedy deletions (step 3 of the module's): from all curves, delete the best
+/// candidate until no part keeps more than its share of `shares` (with
+/// [`TrimOptions::joined`]; else until `opts.curves` template curves remain) or the score
+/// would fall below `min_score_ratio · initial`. Returns the kept set and its score.
+fn greedy(
+    drawing: &Drawing,
+    graph: &Graph,
+    shares: &Shares,
+    bonus: &[f64],
+    initial: f64,
+    opts: &TrimOptions,
+) -> (Vec<bool>, f64) {
+    let ends = graph.ends;
+    let mut kept = vec![true; ends.len()];
+    let mut cov = drawing.cover(&kept);
+    let mut current = initial;
     // Stale scores for the lazy greedy: `stale[c]` is the score without `c` when it was
     // last computed (removing other curves rarely makes removing `c` cheaper, so a stale
     // score is taken as an upper bound); `None` once `c` is a bridge (it stays one, as
-    // curves are only ever removed) or deleted.
+    // curves are only ever removed), deleted, or in a part within its share (it stays so).
     let mut stale: Vec<Option<f64>> = vec![Some(f64::INFINITY); kept.len()];
     let mut step = 0usize;
-    while count(&kept) > opts.curves {
+    loop {
+        if opts.joined {
+            let counts = shares.counts(ends, &kept);
+            if !shares.over(&counts) {
+                break;
+            }
+            for (c, &(a, _)) in ends.iter().enumerate() {
+                let k = shares.part_of(a);
+                if counts[k] <= shares.limits[k] {
+                    stale[c] = None;
+                }
+            }
+        } else if kept.iter().filter(|&&k| k).count() <= opts.curves {
+            break;
+        }
         if opts.lazy && step.is_multiple_of(REFRESH) {
             // Every REFRESH deletions, every candidate is re-scored.
             for st in stale.iter_mut().flatten() {
@@ -230,10 +243,11 @@ pub fn trim(
             }
         }
         step += 1;
+        let offset = loose_offsets(graph, &kept, bonus, opts);
         let best = if opts.lazy {
-            lazy_best(&drawing, &cov, &mut kept, &mut stale, &graph)
+            lazy_best(drawing, &cov, &mut kept, &mut stale, graph, &offset)
         } else {
-            exhaustive_best(&drawing, &cov, &mut kept, &graph)
+            exhaustive_best(drawing, &cov, &mut kept, &stale, graph, &offset)
         };
         match best {
             Some((c, s)) if s >= opts.min_score_ratio * initial => {
@@ -245,131 +259,38 @@ pub fn trim(
             _ => break,
         }
     }
-    Trimmed {
-        kept: (0..kept.len()).filter(|&i| kept[i]).collect(),
-        initial_score: initial,
-        score: current,
-    }
+    (kept, current)
 }
 
-/// Every curve drawn once per trimming view of a [`Scene`].
-struct Drawing<'a> {
-    sc: &'a Scene,
-    /// `drawn[view][curve]`.
-    drawn: Vec<Vec<Image>>,
-}
-
-impl<'a> Drawing<'a> {
-    /// Draw every one of `polylines` in every view of `sc`.
-    fn new(polylines: &[Vec<Point3>], sc: &'a Scene) -> Drawing<'a> {
-        let drawn = sc
-            .views
-            .par_iter()
-            .zip(&sc.frames)
-            .map(|(v, f)| {
-                polylines
-                    .par_iter()
-                    .map(|pl| raster::render_polylines([pl.as_slice()], v, f, sc.radius))
-                    .collect()
-            })
-            .collect();
-        Drawing { sc, drawn }
+/// What each curve's deletion is worth beyond its score: its form bonus `μ · w(c)`, less
+/// `λ · ΔL(c)` with `ΔL(c)` the loose ends its deletion makes (+1 for each end of degree 2,
+/// −1 for each of degree 1), so that the greedy prefers a tidy network (`λ` is
+/// [`TidyOptions::loose_cost`], when the tidying is on). A stale key keeps the offset it was
+/// computed with: deleting neighbours only lowers degrees, which raises `ΔL` (the stale key
+/// stays an upper bound) except where a curve becomes its end's last (re-scored at the next
+/// refresh).
+fn loose_offsets(graph: &Graph, kept: &[bool], bonus: &[f64], opts: &TrimOptions) -> Vec<f64> {
+    if !(opts.tidy.enabled && opts.joined) {
+        return bonus.to_vec();
     }
-
-    /// Per view, how many kept curves cover each pixel; a candidate's drawing is the cover
-    /// minus its own curve.
-    fn cover(&self, kept: &[bool]) -> Vec<Vec<u16>> {
-        let res = self.sc.res;
-        self.drawn
-            .iter()
-            .map(|dv| {
-                let mut c = vec![0u16; res * res];
-                for (ci, d) in dv.iter().enumerate() {
-                    if kept[ci] {
-                        for (o, &x) in c.iter_mut().zip(&d.data) {
-                            *o += x as u16;
-                        }
-                    }
-                }
-                c
-            })
-            .collect()
-    }
-
-    /// Mean IoU over the views of the drawing `cov`, its outer contour filled, against the
-    /// target silhouettes.
-    fn score(&self, cov: &[Vec<u16>]) -> f64 {
-        let (res, close, targets) = (self.sc.res, self.sc.close, &self.sc.targets);
-        // One view per task, summed in view order.
-        let per_view: Vec<f64> = targets
-            .par_iter()
-            .zip(cov)
-            .map(|(target, cv)| {
-                let img = Image {
-                    res,
-                    data: cv.iter().map(|&n| n > 0).collect(),
-                };
-                raster::iou(&raster::fill_outer_contour(&img, close), target)
-            })
-            .collect();
-        mean_in_order(&per_view)
-    }
-
-    /// The fill of the drawing `cov` in every view, from which [`Drawing::score_without`]
-    /// scores the candidates.
-    fn bases(&self, cov: &[Vec<u16>]) -> Vec<Base> {
-        cov.par_iter()
-            .zip(&self.sc.targets)
-            .map(|(cv, t)| Base::new(cv, self.sc.res, self.sc.close, t))
-            .collect()
-    }
-
-    /// Mean IoU over the views of the drawing `cov` without curve `c`, its outer contour
-    /// filled, against the target silhouettes: the same value as [`Drawing::score`] of
-    /// that drawing, computed incrementally from `bases` ([`super::refill`]).
-    fn score_without(&self, cov: &[Vec<u16>], bases: &[Base], c: usize) -> f64 {
-        let disk = refill::disk(self.sc.close);
-        let per_view: Vec<f64> = bases
-            .par_iter()
-            .enumerate()
-            .map(|(vi, base)| {
-                base.iou_without(
-                    &cov[vi],
-                    &self.drawn[vi][c].data,
-                    &self.sc.targets[vi],
-                    &disk,
-                )
-            })
-            .collect();
-        mean_in_order(&per_view)
-    }
-
-    /// Take curve `c` out of the cover `cov`.
-    fn remove(&self, cov: &mut [Vec<u16>], c: usize) {
-        for (cv, dv) in cov.iter_mut().zip(&self.drawn) {
-            for (n, &d) in cv.iter_mut().zip(&dv[c].data) {
-                *n -= d as u16;
-            }
+    let mut deg = vec![0i64; graph.n_nodes];
+    for (c, &(a, b)) in graph.ends.iter().enumerate() {
+        if kept[c] {
+            deg[a] += 1;
+            deg[b] += 1;
         }
     }
-}
-
-/// The curve graph whose connectivity trimming keeps.
-struct Graph<'a> {
-    ends: &'a [(usize, usize)],
-    n_nodes: usize,
-    /// Components of the untrimmed graph.
-    comps: usize,
-}
-
-impl Graph<'_> {
-    /// True when removing kept curve `c` keeps the component count.
-    fn connected_without(&self, kept: &mut [bool], c: usize) -> bool {
-        kept[c] = false;
-        let connected = components(self.ends, kept, self.n_nodes) <= self.comps;
-        kept[c] = true;
-        connected
-    }
+    let made = |v: usize| match deg[v] {
+        2 => 1.0,
+        1 => -1.0,
+        _ => 0.0,
+    };
+    graph
+        .ends
+        .iter()
+        .zip(bonus)
+        .map(|(&(a, b), w)| w - opts.tidy.loose_cost * (made(a) + made(b)))
+        .collect()
 }
 
 /// The lazy greedy's next deletion: candidates by highest stale score (lowest index on
@@ -385,6 +306,7 @@ fn lazy_best(
     kept: &mut [bool],
     stale: &mut [Option<f64>],
     graph: &Graph,
+    bonus: &[f64],
 ) -> Option<(usize, f64)> {
     let mut fresh = Fresh::new(drawing, cov);
     // The candidate with the highest stale score (lowest index on ties).
@@ -394,12 +316,13 @@ fn lazy_best(
             continue;
         }
         let s = fresh.score(drawing, cov, stale, c);
-        stale[c] = Some(s);
+        let key = s + bonus[c];
+        stale[c] = Some(key);
         let others = (0..kept.len())
             .filter(|&o| o != c)
             .filter_map(|o| stale[o])
             .fold(f64::NEG_INFINITY, f64::max);
-        if s >= others {
+        if key >= others {
             return Some((c, s));
         }
     }
@@ -475,28 +398,31 @@ impl Fresh {
     }
 }
 
-/// The plain greedy's next deletion: the kept non-bridge curve whose removal scores best
-/// (lowest index on ties).
+/// The plain greedy's next deletion: the kept non-bridge curve, not frozen (`stale` `None`),
+/// whose removal scores best (lowest index on ties).
 fn exhaustive_best(
     drawing: &Drawing,
     cov: &[Vec<u16>],
     kept: &mut [bool],
+    stale: &[Option<f64>],
     graph: &Graph,
+    bonus: &[f64],
 ) -> Option<(usize, f64)> {
     let bases = drawing.bases(cov);
-    let mut best: Option<(usize, f64)> = None;
+    let mut best: Option<(usize, f64, f64)> = None;
     for c in 0..kept.len() {
-        if !kept[c] {
+        if !kept[c] || stale[c].is_none() {
             continue;
         }
         if graph.connected_without(kept, c) {
             let s = drawing.score_without(cov, &bases, c);
-            if best.is_none_or(|(_, b)| s > b) {
-                best = Some((c, s));
+            let key = s + bonus[c];
+            if best.is_none_or(|(_, _, b)| key > b) {
+                best = Some((c, s, key));
             }
         }
     }
-    best
+    best.map(|(c, s, _)| (c, s))
 }
 
 #[cfg(test)]
@@ -504,8 +430,16 @@ mod tests {
     use super::*;
     use crate::methods::patches::template::Template;
 
-    #[test]
-    fn trims_a_sphere_to_t_curves_and_stays_connected() {
+    /// The sphere24 template's curves as polylines, their ends, and a coarse UV sphere as
+    /// the target (vertices, triangles).
+    #[allow(clippy::type_complexity)]
+    fn sphere_case() -> (
+        Template,
+        Vec<Vec<Point3>>,
+        Vec<(usize, usize)>,
+        Vec<Point3>,
+        Vec<[usize; 3]>,
+    ) {
         let t = Template::sphere24();
         let polylines: Vec<Vec<Point3>> = (0..t.curves.len())
             .map(|c| {
@@ -539,6 +473,12 @@ mod tests {
                 tris.push([a, b + nu, a + nu]);
             }
         }
+        (t, polylines, ends, verts, tris)
+    }
+
+    #[test]
+    fn trims_a_sphere_to_t_curves_and_stays_connected() {
+        let (t, polylines, ends, verts, tris) = sphere_case();
         let opts = TrimOptions {
             curves: 40,
             min_score_ratio: 0.5,
@@ -609,6 +549,91 @@ mod tests {
         }
         net.join_degree2();
         assert_eq!(net.curves.len(), n);
+    }
+
+    /// The loose chains of the kept set: (length, whether it ends at a junction).
+    fn loose_chains(
+        polylines: &[Vec<Point3>],
+        ends: &[(usize, usize)],
+        kept: &[usize],
+    ) -> Vec<(f64, bool)> {
+        let mut net = crate::network::WireNetwork::new();
+        net.nodes = vec![Point3::origin(); 1 + ends.iter().map(|e| e.0.max(e.1)).max().unwrap()];
+        for &c in kept {
+            net.curves.push(crate::network::Curve {
+                a: ends[c].0,
+                b: ends[c].1,
+                points: polylines[c].clone(),
+            });
+        }
+        net.join_degree2();
+        let mut deg = vec![0; net.nodes.len()];
+        for c in &net.curves {
+            deg[c.a] += 1;
+            deg[c.b] += 1;
+        }
+        net.curves
+            .iter()
+            .filter(|c| deg[c.a] == 1 || deg[c.b] == 1)
+            .map(|c| {
+                let len = c.points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+                (len, deg[c.a] >= 3 || deg[c.b] >= 3)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn no_loose_end_shorter_than_the_stub_length_survives() {
+        // The greedy trimming of a sphere24 to 18 curves leaves three loose ends, each one
+        // template curve (0.61) long. Stated length: a loose chain shorter than
+        // `min_loose_length` (by default 0.2, 10% of the model's longest side) is pruned or
+        // closed whatever it scores. With the length set to 0.7, every one-curve loose chain
+        // must go, and with a loose end's cost λ at 0 only that rule removes any.
+        let (t, polylines, ends, verts, tris) = sphere_case();
+        let base = TrimOptions {
+            curves: 18,
+            min_score_ratio: 0.5,
+            resolution: 48,
+            form: 0.0,
+            ..Default::default()
+        };
+        let scene = Scene::new(&verts, &tris, &base);
+        let stub = 0.7;
+        let off = TrimOptions {
+            tidy: TidyOptions {
+                enabled: false,
+                ..base.tidy
+            },
+            ..base
+        };
+        let before = loose_chains(
+            &polylines,
+            &ends,
+            &trim(&polylines, &ends, t.n_corners, &scene, &off).kept,
+        );
+        assert!(before.iter().any(|&(l, _)| l < stub), "{before:?}");
+        let on = TrimOptions {
+            tidy: TidyOptions {
+                loose_cost: 0.0,
+                min_loose_length: stub,
+                ..base.tidy
+            },
+            ..base
+        };
+        let r = trim(&polylines, &ends, t.n_corners, &scene, &on);
+        let after = loose_chains(&polylines, &ends, &r.kept);
+        assert!(after.iter().all(|&(l, _)| l >= stub), "{after:?}");
+        let mut kept = vec![false; ends.len()];
+        for &k in &r.kept {
+            kept[k] = true;
+        }
+        assert_eq!(components(&ends, &kept, t.n_corners), 1);
+        assert!(joined_count(&ends, &kept, t.n_corners) <= 18);
+        // The defaults: none shorter than 0.2, and loose ends only where they earn λ.
+        let r = trim(&polylines, &ends, t.n_corners, &scene, &base);
+        let chains = loose_chains(&polylines, &ends, &r.kept);
+        assert!(chains.iter().all(|&(l, _)| l >= 0.2), "{chains:?}");
+        assert!(chains.len() <= before.len(), "{chains:?} vs {before:?}");
     }
 
     #[test]
