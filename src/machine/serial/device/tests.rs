@@ -104,6 +104,20 @@ impl Rig {
         got
     }
 
+    /// Every reply line until none comes for 300 ms (at most 10 s): the device has answered
+    /// what it was sent, however slowly a loaded machine runs its thread.
+    fn quiet(&mut self) -> Vec<String> {
+        let end = Instant::now() + Duration::from_secs(10);
+        let mut got = Vec::new();
+        while Instant::now() < end {
+            match self.next_line(Duration::from_millis(300)) {
+                Some(l) => got.push(l),
+                None => break,
+            }
+        }
+        got
+    }
+
     /// Stop the device where it is (nothing run out) and give it back.
     fn stop(self) -> Device<SimMachine> {
         self.stop.store(true, Ordering::SeqCst);
@@ -410,13 +424,14 @@ fn a_new_connection_resets_the_modes_so_the_set_up_must_be_sent_again() {
 /// A reply to `cmd` comes after whatever `garbage` caused: the device still reads and answers.
 /// (Garbage sent without flow control may overflow the ring and lose bytes, newlines too, as on
 /// the real boards; the newline before `cmd`, sent once the device is quiet, ends what is left.)
+/// The last line returned is the first reply to `cmd`.
 fn answers_after(r: &mut Rig, garbage: &[u8], cmd: &str) -> Vec<String> {
     r.port.write_all(garbage).unwrap();
-    let mut got = r.during(Duration::from_millis(200));
+    let mut got = r.quiet();
     r.send("\n");
-    got.extend(r.during(Duration::from_millis(200)));
+    got.extend(r.quiet());
     r.send(&format!("{cmd}\n"));
-    got.extend(r.during(Duration::from_millis(300)));
+    got.extend(r.next_line(Duration::from_secs(10)));
     got
 }
 
