@@ -99,6 +99,24 @@ struct Ctx<'a> {
     node_count: &'a BTreeMap<usize, usize>,
 }
 
+impl<'a> Ctx<'a> {
+    /// The context for `limits` and `opts`, with the discretisation parameters they imply.
+    fn new(
+        limits: &'a MachineLimits,
+        opts: &'a PlanOptions,
+        mm_per_unit: f64,
+        node_count: &'a BTreeMap<usize, usize>,
+    ) -> Ctx<'a> {
+        Ctx {
+            limits,
+            opts,
+            params: params(opts, limits),
+            mm_per_unit,
+            node_count,
+        }
+    }
+}
+
 /// One piece of a path to plan: points in mm, the nodes on it (node, point index) and the
 /// cuts that end it (kit-wide cut number, point index).
 #[derive(Clone)]
@@ -161,13 +179,7 @@ pub fn plan(
     check_paths(paths)?;
     let mm_per_unit = scale(paths, opts)?;
     let node_count = node_visits(paths);
-    let ctx = Ctx {
-        limits,
-        opts,
-        params: params(opts, limits),
-        mm_per_unit,
-        node_count: &node_count,
-    };
+    let ctx = Ctx::new(limits, opts, mm_per_unit, &node_count);
     let mut wires = Vec::new();
     let mut violations = Vec::new();
     let mut collisions = Vec::new();

@@ -174,7 +174,7 @@ fn turn(pts: &[Point3], i: usize) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{params, PlanOptions};
+    use super::super::PlanOptions;
     use super::*;
     use crate::bend::limits::{MachineLimits, Springback};
     use rand::{Rng, SeedableRng};
@@ -213,13 +213,7 @@ mod tests {
     fn with_ctx<T>(f: impl FnOnce(&Ctx) -> T) -> T {
         let (lim, opts) = (limits(), PlanOptions::default());
         let node_count = BTreeMap::new();
-        let ctx = Ctx {
-            limits: &lim,
-            opts: &opts,
-            params: params(&opts, &lim),
-            mm_per_unit: 1.0,
-            node_count: &node_count,
-        };
+        let ctx = Ctx::new(&lim, &opts, 1.0, &node_count);
         f(&ctx)
     }
 

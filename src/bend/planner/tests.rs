@@ -838,13 +838,7 @@ fn the_chair_path_that_collided_from_one_end_is_formed_from_the_other() {
     // the leg's end, not "no cut helps".
     let o = opts(side);
     let node_count = node_visits(&paths);
-    let ctx = Ctx {
-        limits: &lim,
-        opts: &o,
-        params: params(&o, &lim),
-        mm_per_unit: 1.0,
-        node_count: &node_count,
-    };
+    let ctx = Ctx::new(&lim, &o, 1.0, &node_count);
     let piece = Piece {
         points: p.points.clone(),
         nodes: p.nodes.iter().map(|n| (n.node, n.point)).collect(),
