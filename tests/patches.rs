@@ -6,21 +6,27 @@ use common::{bin, model, read_json};
 use std::path::Path;
 
 fn generate(model_name: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    generate_at(&model(model_name), "1024", out, extra)
+}
+
+/// `generate --method patches` on the model at `path`, with a short fit of `points` target
+/// points.
+fn generate_at(path: &Path, points: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     bin()
         .arg("-q")
         .arg("generate")
-        .arg(model(model_name))
+        .arg(path)
         .args([
             "--method",
             "patches",
             "--iterations",
             "24",
             "--points",
-            "1024",
-            "-o",
+            points,
         ])
-        .arg(out)
         .args(extra)
+        .arg("-o")
+        .arg(out)
         .output()
         .expect("run wireart")
 }
@@ -247,22 +253,7 @@ fn a_two_box_model_keeps_both_boxes() {
     let boxes = [([0.0, 0.0, 0.0], 1.0), ([3.0, 0.5, 0.0], 0.2)];
     std::fs::write(&model, boxes_obj(&boxes)).unwrap();
     let out = dir.path().join("two.json");
-    let o = bin()
-        .arg("-q")
-        .arg("generate")
-        .arg(&model)
-        .args([
-            "--method",
-            "patches",
-            "--iterations",
-            "24",
-            "--points",
-            "512",
-        ])
-        .args(["--refine", "0", "--curves", "12", "-o"])
-        .arg(&out)
-        .output()
-        .expect("run wireart");
+    let o = generate_at(&model, "512", &out, &["--refine", "0", "--curves", "12"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v = read_json(&out);
     assert_eq!(v["meta"]["parts"], 2);
