@@ -23,6 +23,20 @@ pub fn components(ends: &[(usize, usize)], kept: &[bool], n_nodes: usize) -> usi
     roots.len()
 }
 
+/// Test fixture: a theta graph (curves 0–4 on nodes 0–3, three curves when joined through its
+/// degree-2 nodes) and a separate triangle loop (curves 5–7 on nodes 4–6, one curve).
+#[cfg(test)]
+pub(crate) const THETA_AND_TRIANGLE: [(usize, usize); 8] = [
+    (0, 1),
+    (1, 3),
+    (0, 2),
+    (2, 3),
+    (0, 3),
+    (4, 5),
+    (5, 6),
+    (6, 4),
+];
+
 /// The curve graph whose connectivity trimming keeps.
 pub(crate) struct Graph<'a> {
     pub(super) ends: &'a [(usize, usize)],

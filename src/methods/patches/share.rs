@@ -152,16 +152,7 @@ mod tests {
     #[test]
     fn counts_per_part_match_the_joined_count() {
         // A theta graph (3 joined curves) and a separate triangle loop (1).
-        let ends = [
-            (0, 1),
-            (1, 3),
-            (0, 2),
-            (2, 3),
-            (0, 3),
-            (4, 5),
-            (5, 6),
-            (6, 4),
-        ];
+        let ends = super::super::graph::THETA_AND_TRIANGLE;
         let sh = Shares::parts(&ends, 7, 35);
         assert_eq!(sh.len(), 2);
         assert_eq!(sh.counts(&ends, &[true; 8]), vec![3, 1]);

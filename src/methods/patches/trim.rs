@@ -645,16 +645,7 @@ mod tests {
         let theta = [(0, 1), (1, 3), (0, 2), (2, 3), (0, 3)];
         assert_eq!(joined_count(&theta, &[true; 5], 4), 3);
         // Theta plus a separate triangle loop.
-        let both = [
-            (0, 1),
-            (1, 3),
-            (0, 2),
-            (2, 3),
-            (0, 3),
-            (4, 5),
-            (5, 6),
-            (6, 4),
-        ];
+        let both = super::super::graph::THETA_AND_TRIANGLE;
         assert_eq!(joined_count(&both, &[true; 8], 7), 4);
     }
 }
